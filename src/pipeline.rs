@@ -130,16 +130,17 @@ impl StepsAndHeadings {
         dead_reckon(start, t0, &self.steps, &self.headings)
     }
 
-    /// The map-aided particle filter over these steps, and how often it was re-seeded.
+    /// The map-aided particle filter over these steps: its estimate after each step and,
+    /// when `pf.smoothing` asks for one, the smoothed trajectory.
     pub fn filter(
         &self,
         start: [f64; 2],
         t0: f64,
         grid: &crate::map::Grid,
         pf: &crate::filter::PfSettings,
-    ) -> Result<(Vec<FilterPoint>, usize)> {
+    ) -> Result<FilterRun> {
         let mut f = crate::filter::ParticleFilter::new(pf.clone(), start, grid)?;
-        let mut out = vec![FilterPoint {
+        let first = FilterPoint {
             t: t0,
             x: start[0],
             y: start[1],
@@ -152,8 +153,18 @@ impl StepsAndHeadings {
                 .unwrap_or(0.0),
             std_x: 0.0,
             std_y: 0.0,
-        }];
+        };
+        let mut out = vec![first];
         let mut heading = out[0].heading;
+        let mut smoothed = Vec::new();
+        let point = |t: f64, heading: f64, e: &crate::filter::Estimate| FilterPoint {
+            t,
+            x: e.x,
+            y: e.y,
+            heading,
+            std_x: e.std_x,
+            std_y: e.std_y,
+        };
         for (s, h) in self.steps.iter().zip(&self.headings) {
             if let Some(h) = h {
                 heading = *h;
@@ -162,16 +173,51 @@ impl StepsAndHeadings {
             let e = f.step(l, heading, grid);
             let n = f.particles().len().max(1) as f64;
             let offset = f.particles().iter().map(|p| p.offset).sum::<f64>() / n;
-            out.push(FilterPoint {
-                t: s.t.max(t0),
-                x: e.x,
-                y: e.y,
-                heading: heading + offset,
-                std_x: e.std_x,
-                std_y: e.std_y,
-            });
+            out.push(point(s.t.max(t0), heading + offset, &e));
+            smoothed.extend(f.take_smoothed());
         }
-        Ok((out, f.recoveries()))
+        smoothed.extend(f.finish());
+        let smoothed = (pf.smoothing != crate::filter::Smoothing::Off).then(|| {
+            std::iter::once(first)
+                .chain(smoothed.iter().filter_map(|(k, e)| {
+                    // Step k of the filter is point k + 1 of its track.
+                    out.get(k + 1).map(|p| point(p.t, p.heading, e))
+                }))
+                .collect()
+        });
+        let (offset_deg, scale) = f.unknowns();
+        Ok(FilterRun {
+            track: out,
+            smoothed,
+            recoveries: f.recoveries(),
+            wall_passes: f.wall_passes(),
+            offset_deg,
+            scale,
+        })
+    }
+}
+
+/// What [`StepsAndHeadings::filter`] produced.
+#[derive(Clone, Debug)]
+pub struct FilterRun {
+    /// The filter's estimate: the start, then one point per step.
+    pub track: Vec<FilterPoint>,
+    /// The smoothed trajectory, same points, when smoothing was asked for.
+    pub smoothed: Option<Vec<FilterPoint>>,
+    /// How often every particle died and the cloud was re-seeded.
+    pub recoveries: usize,
+    /// How many steps the whole cloud crossed a wall and was let through.
+    pub wall_passes: usize,
+    /// The per-walk unknowns at the end (weighted mean, sd): heading offset in degrees
+    /// (added to the measured heading) and step-length scale.
+    pub offset_deg: [f64; 2],
+    pub scale: [f64; 2],
+}
+
+impl FilterRun {
+    /// The smoothed trajectory when there is one, else the filter's.
+    pub fn best(&self) -> &[FilterPoint] {
+        self.smoothed.as_deref().unwrap_or(&self.track)
     }
 }
 

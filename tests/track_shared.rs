@@ -16,14 +16,14 @@ fn shs_beats_the_organisers_pdr_on_site1() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["recordings"].as_array().unwrap().len(), 125);
-    let all = &v["pooled"]["all"];
+    let all = &v["pooled"]["shs"]["all"];
     assert_eq!(all["n"].as_u64(), Some(1036));
     // Measured: mean 4.86, median 3.76, p75 6.52, p90 9.63 m; the organisers' PDR without a
     // map: 7.90, 5.96, 10.07, 16.52 m.
     assert!(f(&all["mean"]) < 6.5, "{all}");
     assert!(f(&all["p75"]) < 8.5, "{all}");
     for fl in ["B1", "F1", "F2", "F3", "F4"] {
-        let s = &v["pooled"][format!("floor {fl}")];
+        let s = &v["pooled"]["shs"][format!("floor {fl}")];
         assert!(f(&s["mean"]) < 7.9, "{fl}: {s}");
     }
 }
@@ -90,12 +90,24 @@ fn particle_filter_on_the_floor_plans() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
-    let pf = &v["pooled_filter"]["all"];
-    let shs = &v["pooled"]["all"];
-    // Measured (seed 1): mean 3.72, median 2.32, p75 4.13 m (SHS 4.86, 3.76, 6.52).
-    assert!(f(&pf["p75"]) <= 6.0, "{pf}");
-    assert!(f(&pf["mean"]) < f(&shs["mean"]), "filter {pf} vs SHS {shs}");
+    let pf = &v["pooled"]["filter"]["all"];
+    let shs = &v["pooled"]["shs"]["all"];
+    let sm = &v["pooled"]["smoothed"]["all"];
+    // Measured (seed 1): mean 2.90, median 2.04, p75 3.63 m; smoothed 2.81, 2.00, 3.62
+    // (SHS 4.86, 3.76, 6.52).
+    assert!(f(&pf["p75"]) <= 5.0, "{pf}");
+    assert!(f(&sm["p75"]) <= 5.0, "{sm}");
+    assert!(
+        f(&pf["mean"]) < 0.8 * f(&shs["mean"]),
+        "filter {pf} vs SHS {shs}"
+    );
     assert_eq!(pf["n"], shs["n"]);
+    assert_eq!(sm["n"], shs["n"]);
+    for fl in ["B1", "F1", "F2", "F3", "F4"] {
+        let k = format!("floor {fl}");
+        let (p, s) = (&v["pooled"]["filter"][&k], &v["pooled"]["shs"][&k]);
+        assert!(f(&p["mean"]) < f(&s["mean"]), "{fl}: filter {p} vs SHS {s}");
+    }
     // Deterministic for a seed.
     let again = pdr(&[
         "eval",

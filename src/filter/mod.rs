@@ -3,6 +3,8 @@
 
 pub mod particle;
 pub mod shs;
+pub mod smoother;
 
 pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings};
 pub use shs::{TrackPoint, dead_reckon};
+pub use smoother::Smoothing;

@@ -14,6 +14,7 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
+use super::smoother::{Lineage, Node, Smoothing};
 use crate::error::{Error, Result};
 use crate::map::Grid;
 
@@ -43,6 +44,12 @@ pub struct PfSettings {
     /// 2 m cell, refined once), which does not fall between two modes.
     pub estimate: EstimateKind,
     pub cluster_radius_m: f64,
+    /// A smoothed trajectory besides the filter's (see [`Smoothing`]).
+    pub smoothing: Smoothing,
+    /// When every particle's step crosses a wall, let the cloud pass (keep the weights of
+    /// the step before) up to this many steps in a row before re-seeding around the last
+    /// estimate: one wrong heading should not throw the cloud away.
+    pub max_wall_passes: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,16 +64,21 @@ impl Default for PfSettings {
         PfSettings {
             particles: 2000,
             start_radius_m: 2.0,
-            length_sd: 0.2,
-            heading_sd_deg: 5.0,
+            length_sd: 0.3,
+            heading_sd_deg: 8.0,
             offset_sd_deg: 10.0,
-            offset_walk_deg: 0.5,
-            scale_sd: 0.15,
+            offset_walk_deg: 1.0,
+            // Narrow on purpose: wall kills favour particles with short steps (they reach
+            // walls later), and with sd 0.15 the cloud's scale sank to 0.81 on ILC site1
+            // while the SHS path is only 8 % longer than the waypoint polyline.
+            scale_sd: 0.08,
             scale_walk: 0.005,
             resample_below: 2.0 / 3.0,
             seed: 1,
             estimate: EstimateKind::Mmse,
             cluster_radius_m: 3.0,
+            smoothing: Smoothing::Off,
+            max_wall_passes: 3,
         }
     }
 }
@@ -99,7 +111,16 @@ pub struct ParticleFilter {
     particles: Vec<Particle>,
     scratch: Vec<Particle>,
     recoveries: usize,
+    wall_passes: usize,
+    passes_in_a_row: usize,
     last: Estimate,
+    /// Weights before this step's wall check.
+    prev_w: Vec<f64>,
+    /// For each particle, its index in the lineage's last record.
+    origin: Vec<u32>,
+    lineage: Option<Lineage>,
+    smoothed: Vec<(usize, Estimate)>,
+    steps: usize,
 }
 
 impl ParticleFilter {
@@ -115,6 +136,13 @@ impl ParticleFilter {
             particles: Vec::with_capacity(settings.particles),
             scratch: Vec::with_capacity(settings.particles),
             recoveries: 0,
+            wall_passes: 0,
+            passes_in_a_row: 0,
+            prev_w: Vec::with_capacity(settings.particles),
+            origin: Vec::with_capacity(settings.particles),
+            lineage: Lineage::new(settings.smoothing),
+            smoothed: Vec::new(),
+            steps: 0,
             last: Estimate {
                 x: start[0],
                 y: start[1],
@@ -135,6 +163,42 @@ impl ParticleFilter {
     /// How often every particle died and the cloud was re-seeded.
     pub fn recoveries(&self) -> usize {
         self.recoveries
+    }
+
+    /// How many steps the whole cloud crossed a wall (and was let through).
+    pub fn wall_passes(&self) -> usize {
+        self.wall_passes
+    }
+
+    /// The cloud's heading offset (degrees) and step-length scale: weighted mean and sd.
+    pub fn unknowns(&self) -> ([f64; 2], [f64; 2]) {
+        let sw: f64 = self.particles.iter().map(|p| p.w).sum::<f64>().max(1e-300);
+        let mean = |f: &dyn Fn(&Particle) -> f64| {
+            let m = self.particles.iter().map(|p| p.w * f(p)).sum::<f64>() / sw;
+            let v = self
+                .particles
+                .iter()
+                .map(|p| p.w * (f(p) - m).powi(2))
+                .sum::<f64>()
+                / sw;
+            [m, v.sqrt()]
+        };
+        let o = mean(&|p| p.offset.to_degrees());
+        (o, mean(&|p| p.scale))
+    }
+
+    /// Smoothed estimates that became ready, as (step index from 0, estimate), in order.
+    pub fn take_smoothed(&mut self) -> Vec<(usize, Estimate)> {
+        std::mem::take(&mut self.smoothed)
+    }
+
+    /// The end of the walk: every smoothed estimate not yet taken.
+    pub fn finish(&mut self) -> Vec<(usize, Estimate)> {
+        let mut out = self.take_smoothed();
+        if let Some(l) = &mut self.lineage {
+            out.extend(l.finish());
+        }
+        out
     }
 
     fn seed_around(&mut self, c: [f64; 2], radius: f64, grid: &Grid) {
@@ -163,6 +227,12 @@ impl ParticleFilter {
         for p in &mut self.particles {
             p.w = w;
         }
+        // A new cloud has no ancestors; tie it to the old one evenly so that smoothing
+        // stays defined (the lineage before a re-seed says little either way).
+        let m = self.origin.len().max(1);
+        let k = self.particles.len();
+        self.origin.clear();
+        self.origin.extend((0..k).map(|i| (i % m) as u32));
     }
 
     /// One step of measured `length` (m) and `heading` (azimuth, rad, clockwise from
@@ -175,10 +245,14 @@ impl ParticleFilter {
             Normal::new(0.0, self.s.offset_walk_deg.to_radians().max(1e-9)).expect("sd > 0");
         let sc_walk = Normal::new(0.0, self.s.scale_walk.max(1e-9)).expect("sd > 0");
         let mut total = 0.0;
+        self.prev_w.clear();
         for p in &mut self.particles {
-            let l = length * p.scale * (1.0 + len_noise.sample(&mut self.rng));
+            // Never backwards: a negative draw would let particles dodge walls by stepping
+            // to and fro.
+            let l = length * p.scale * (1.0 + len_noise.sample(&mut self.rng)).max(0.1);
             let th = heading + p.offset + head_noise.sample(&mut self.rng);
             let (nx, ny) = (p.x + l * th.sin(), p.y + l * th.cos());
+            self.prev_w.push(p.w);
             if grid.blocked(p.x, p.y, nx, ny) {
                 p.w = 0.0;
             }
@@ -189,13 +263,27 @@ impl ParticleFilter {
             total += p.w;
         }
         if total <= 0.0 || total.is_nan() {
-            // Every particle hit a wall: start again around the last estimate, wider each
-            // time in a row this happens.
-            self.recoveries += 1;
-            let c = [self.last.x, self.last.y];
-            let radius = self.s.start_radius_m.max(1.0) * (1.0 + self.recoveries as f64).min(10.0);
-            self.seed_around(c, radius, grid);
-            total = 1.0;
+            if self.passes_in_a_row < self.s.max_wall_passes {
+                // Every step crossed a wall: let this one pass with the weights before it.
+                self.passes_in_a_row += 1;
+                self.wall_passes += 1;
+                for (p, &w) in self.particles.iter_mut().zip(&self.prev_w) {
+                    p.w = w;
+                }
+                total = self.prev_w.iter().sum();
+            } else {
+                // Still against walls: start again around the last estimate, wider each
+                // time this happens.
+                self.passes_in_a_row = 0;
+                self.recoveries += 1;
+                let c = [self.last.x, self.last.y];
+                let radius =
+                    self.s.start_radius_m.max(1.0) * (1.0 + self.recoveries as f64).min(10.0);
+                self.seed_around(c, radius, grid);
+                total = self.particles.iter().map(|p| p.w).sum();
+            }
+        } else {
+            self.passes_in_a_row = 0;
         }
         let mut sum_w2 = 0.0;
         for p in &mut self.particles {
@@ -204,11 +292,40 @@ impl ParticleFilter {
         }
         let n_eff = 1.0 / sum_w2;
         let est = self.mean(n_eff);
+        self.record();
         if n_eff < self.s.resample_below * self.particles.len() as f64 {
             self.resample();
+        } else {
+            self.origin.clear();
+            self.origin.extend(0..self.particles.len() as u32);
         }
+        self.steps += 1;
         self.last = est;
         est
+    }
+
+    /// This step's particles into the lineage (before resampling, with their weights).
+    fn record(&mut self) {
+        let Some(l) = &mut self.lineage else { return };
+        if self.origin.len() != self.particles.len() {
+            self.origin.clear();
+            self.origin.extend(0..self.particles.len() as u32);
+        }
+        let nodes = self
+            .particles
+            .iter()
+            .zip(&self.origin)
+            .map(|(p, &o)| Node {
+                x: p.x as f32,
+                y: p.y as f32,
+                parent: o,
+            })
+            .collect();
+        self.prev_w.clear();
+        self.prev_w.extend(self.particles.iter().map(|p| p.w));
+        if let Some(e) = l.push(nodes, &self.prev_w) {
+            self.smoothed.push(e);
+        }
     }
 
     fn mean(&self, n_eff: f64) -> Estimate {
@@ -279,6 +396,7 @@ impl ParticleFilter {
         let mut cum = self.particles[0].w;
         let mut i = 0;
         self.scratch.clear();
+        self.origin.clear();
         for _ in 0..n {
             while u > cum && i + 1 < n {
                 i += 1;
@@ -287,6 +405,7 @@ impl ParticleFilter {
             let mut p = self.particles[i];
             p.w = step;
             self.scratch.push(p);
+            self.origin.push(i as u32);
             u += step;
         }
         std::mem::swap(&mut self.particles, &mut self.scratch);
@@ -361,7 +480,7 @@ mod tests {
             let mut pf = ParticleFilter::new(PfSettings::default(), [5.0, 1.0], &g).unwrap();
             // Walk straight into the west wall.
             let mut last = None;
-            for _ in 0..10 {
+            for _ in 0..30 {
                 last = Some(pf.step(0.7, -std::f64::consts::FRAC_PI_2, &g));
             }
             (last.unwrap(), pf.recoveries())

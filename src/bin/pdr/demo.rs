@@ -70,8 +70,8 @@ fn go(a: Args) -> pdr::Result<()> {
     let wps = rec.truth.waypoints.clone().unwrap_or_default();
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(start, t0);
-    let (pf, _) = sh.filter(start, t0, &map.grid, &Default::default())?;
-    let pf_pts: Vec<_> = pf.iter().map(|p| p.track_point()).collect();
+    let run = sh.filter(start, t0, &map.grid, &Default::default())?;
+    let pf_pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
     let stats = |e: Vec<pdr::eval::track::WaypointError>| {
         Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>())
     };

@@ -59,6 +59,12 @@ pub struct TrackOpts {
     /// A TOML file with particle-filter settings (noises, spreads; see README).
     #[arg(long, value_name = "FILE")]
     pub pf_settings: Option<PathBuf>,
+    /// Smoothed trajectory from the particles' ancestry: `off`, `all` (offline, the whole
+    /// walk from the particles alive at its end) or a fixed lag in steps (e.g. 10: each
+    /// step estimated 10 steps later). Default: off for `track`, all for `eval track`
+    /// (which reports the filter and the smoothed trajectory side by side).
+    #[arg(long, value_name = "off|all|LAG")]
+    pub smooth: Option<pdr::filter::Smoothing>,
 }
 
 impl TrackOpts {
@@ -84,17 +90,24 @@ impl TrackOpts {
         })
     }
 
-    fn pf(&self) -> pdr::Result<pdr::filter::PfSettings> {
+    /// The filter settings: --particles, --seed, then the settings file, then --smooth
+    /// (`smoothing` when neither says).
+    fn pf(&self, smoothing: pdr::filter::Smoothing) -> pdr::Result<pdr::filter::PfSettings> {
         let base = pdr::filter::PfSettings {
             particles: self.particles,
             seed: self.seed,
+            smoothing,
             ..Default::default()
         };
-        crate::common::toml_settings(
+        let mut s = crate::common::toml_settings(
             base,
             self.pf_settings.as_deref(),
             "particle-filter settings",
-        )
+        )?;
+        if let Some(sm) = self.smooth {
+            s.smoothing = sm;
+        }
+        Ok(s)
     }
 
     fn start(&self, rec: &pdr::Recording) -> pdr::Result<([f64; 2], f64)> {
@@ -173,12 +186,14 @@ fn go(a: Args) -> pdr::Result<()> {
         }
         Some(spec) => {
             let map = pipeline::map_for(&rec, spec)?;
-            let (track, recoveries) = sh.filter(start, t0, &map.grid, &a.opts.pf()?)?;
-            if recoveries > 0 {
-                eprintln!(
-                    "note: every particle hit a wall {recoveries} time(s); the cloud was re-seeded around the last estimate"
-                );
-            }
+            let run = sh.filter(
+                start,
+                t0,
+                &map.grid,
+                &a.opts.pf(pdr::filter::Smoothing::Off)?,
+            )?;
+            note_walls(&run);
+            let track = run.best();
             if let Some(out) = &a.plot {
                 let pf: Vec<_> = track.iter().map(|p| p.track_point()).collect();
                 pdr::report::plot_trajectories(
@@ -191,7 +206,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 eprintln!("plot written to {}", out.display());
             }
             text.push_str("t,x,y,heading,std_x,std_y\n");
-            for p in &track {
+            for p in track {
                 text.push_str(&format!(
                     "{:.3},{:.3},{:.3},{:.2},{:.3},{:.3}\n",
                     p.t,
@@ -209,6 +224,22 @@ fn go(a: Args) -> pdr::Result<()> {
         None => print!("{text}"),
     }
     Ok(())
+}
+
+/// Says on stderr when the cloud had to pass a wall or be re-seeded.
+fn note_walls(run: &pipeline::FilterRun) {
+    if run.wall_passes > 0 {
+        eprintln!(
+            "note: at {} step(s) every particle's step crossed a wall; the cloud was let through",
+            run.wall_passes
+        );
+    }
+    if run.recoveries > 0 {
+        eprintln!(
+            "note: the cloud was stuck against walls {} time(s) and re-seeded around the last estimate",
+            run.recoveries
+        );
+    }
 }
 
 #[derive(clap::Args)]
@@ -235,14 +266,19 @@ pub struct EvalArgs {
 struct Row {
     name: String,
     floor: Option<String>,
-    shs: Stats,
-    filter: Option<Stats>,
+    /// Per method (see `METHODS`), its errors' statistics.
+    stats: std::collections::BTreeMap<&'static str, Stats>,
     recoveries: usize,
+    wall_passes: usize,
+    /// The filter's heading offset (degrees) and step-length scale at the end: mean, sd.
+    offset_deg: Option<[f64; 2]>,
+    scale: Option<[f64; 2]>,
     #[serde(skip)]
-    errors: Vec<WaypointError>,
-    #[serde(skip)]
-    filter_errors: Vec<WaypointError>,
+    errors: Vec<Vec<WaypointError>>,
 }
+
+/// The trajectories compared, in table order: key and column heading.
+const METHODS: [(&str, &str); 3] = [("shs", "SHS"), ("filter", "PF"), ("smoothed", "smooth")];
 
 pub fn eval(a: EvalArgs) -> u8 {
     let o = match a.opts.options() {
@@ -255,7 +291,13 @@ pub fn eval(a: EvalArgs) -> u8 {
     let paths = crate::common::expand(&a.paths);
     let maps = pipeline::MapCache::default();
     // The filter settings file is read once, not per recording.
-    let pf = match a.opts.map.as_ref().map(|_| a.opts.pf()).transpose() {
+    let pf = match a
+        .opts
+        .map
+        .as_ref()
+        .map(|_| a.opts.pf(pdr::filter::Smoothing::All))
+        .transpose()
+    {
         Ok(pf) => pf,
         Err(e) => {
             eprintln!("{e}");
@@ -276,37 +318,60 @@ pub fn eval(a: EvalArgs) -> u8 {
             let (start, t0) = a.opts.start(&rec)?;
             // Steps, attitude and headings once; the SHS and the filter both use them.
             let sh = pipeline::steps_and_headings(&rec, &o)?;
-            let errors = waypoint_errors(&sh.dead_reckon(start, t0), &wps);
-            let (filter_errors, recoveries) = match (&a.opts.map, &pf) {
-                (Some(spec), Some(pf)) => {
-                    let map = maps.get(&rec, spec)?;
-                    let (ft, rec_n) = sh.filter(start, t0, &map.grid, pf)?;
-                    let pts: Vec<_> = ft.iter().map(|p| p.track_point()).collect();
-                    (waypoint_errors(&pts, &wps), rec_n)
+            let mut errors = vec![waypoint_errors(&sh.dead_reckon(start, t0), &wps)];
+            let (mut recoveries, mut wall_passes) = (0, 0);
+            let (mut offset_deg, mut scale) = (None, None);
+            if let (Some(spec), Some(pf)) = (&a.opts.map, &pf) {
+                let map = maps.get(&rec, spec)?;
+                let run = sh.filter(start, t0, &map.grid, pf)?;
+                let score = |t: &[pipeline::FilterPoint]| {
+                    let pts: Vec<_> = t.iter().map(|p| p.track_point()).collect();
+                    waypoint_errors(&pts, &wps)
+                };
+                errors.push(score(&run.track));
+                if let Some(sm) = &run.smoothed {
+                    errors.push(score(sm));
                 }
-                _ => (Vec::new(), 0),
-            };
-            let stats =
-                |e: &[WaypointError]| Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
+                recoveries = run.recoveries;
+                wall_passes = run.wall_passes;
+                offset_deg = Some(run.offset_deg);
+                scale = Some(run.scale);
+            }
+            let stats = errors
+                .iter()
+                .zip(METHODS)
+                .map(|(e, (k, _))| {
+                    (
+                        k,
+                        Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>()),
+                    )
+                })
+                .collect();
             Ok(Row {
                 name: rec.name.clone(),
                 floor: rec.meta.extra.get("floor").cloned(),
-                shs: stats(&errors),
-                filter: a.opts.map.is_some().then(|| stats(&filter_errors)),
+                stats,
                 recoveries,
+                wall_passes,
+                offset_deg,
+                scale,
                 errors,
-                filter_errors,
             })
         })
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
-    let pooled = |filter: bool, f: &dyn Fn(&Row, &WaypointError) -> bool| {
+    let methods = rows.iter().map(|r| r.errors.len()).max().unwrap_or(1);
+    let pooled = |m: usize, f: &dyn Fn(&Row, &WaypointError) -> bool| {
         Stats::of(
             &rows
                 .iter()
                 .flat_map(|r| {
-                    let e = if filter { &r.filter_errors } else { &r.errors };
-                    e.iter().filter(|e| f(r, e)).map(|e| e.error_m)
+                    r.errors
+                        .get(m)
+                        .into_iter()
+                        .flatten()
+                        .filter(|e| f(r, e))
+                        .map(|e| e.error_m)
                 })
                 .collect::<Vec<_>>(),
         )
@@ -333,50 +398,61 @@ pub fn eval(a: EvalArgs) -> u8 {
             Box::new(move |_, e| e.walked_m >= lo && e.walked_m < hi),
         ));
     }
-    let with_filter = a.opts.map.is_some();
-    let groups: Vec<(String, Stats, Option<Stats>)> = selections
+    let groups: Vec<(String, Vec<Stats>)> = selections
         .iter()
         .map(|(k, f)| {
             (
                 k.clone(),
-                pooled(false, f.as_ref()),
-                with_filter.then(|| pooled(true, f.as_ref())),
+                (0..methods).map(|m| pooled(m, f.as_ref())).collect(),
             )
         })
         .collect();
+    let recoveries: usize = rows.iter().map(|r| r.recoveries).sum();
+    let wall_passes: usize = rows.iter().map(|r| r.wall_passes).sum();
     if a.json {
+        let mut pooled = serde_json::Map::new();
+        for (m, (key, _)) in METHODS.iter().enumerate().take(methods) {
+            let g: std::collections::BTreeMap<_, _> =
+                groups.iter().map(|(k, s)| (k.clone(), s[m])).collect();
+            pooled.insert((*key).into(), serde_json::to_value(g).expect("json"));
+        }
         let v = serde_json::json!({
             "recordings": rows,
-            "pooled": groups.iter().map(|(k, s, _)| (k.clone(), s)).collect::<std::collections::BTreeMap<_, _>>(),
-            "pooled_filter": groups.iter().filter_map(|(k, _, f)| f.map(|f| (k.clone(), f))).collect::<std::collections::BTreeMap<_, _>>(),
-            "recoveries": rows.iter().map(|r| r.recoveries).sum::<usize>(),
+            "pooled": pooled,
+            "recoveries": recoveries,
+            "wall_passes": wall_passes,
             "failed": crate::common::failures_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         println!(
-            "error at waypoints, metres (SHS: step-and-heading, no map; PF: particle filter on the map)"
+            "error at waypoints, metres (SHS: step-and-heading, no map; PF: particle filter on the map; smooth: its smoothed trajectory)"
         );
-        println!(
-            "{:<18} {:>5} | {:>6} {:>6} {:>6} {:>6} {:>6} | {:>6} {:>6} {:>6} {:>6} {:>6}",
-            "", "n", "SHS", "median", "p75", "p90", "max", "PF", "median", "p75", "p90", "max"
-        );
-        for (k, s, f) in &groups {
+        print!("{:<18} {:>5}", "", "n");
+        for (_, name) in METHODS.iter().take(methods) {
             print!(
-                "{:<18} {:>5} | {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} |",
-                k, s.n, s.mean, s.median, s.p75, s.p90, s.max
+                " | {:>6} {:>6} {:>6} {:>6} {:>6}",
+                name, "median", "p75", "p90", "max"
             );
-            match f {
-                Some(f) => println!(
-                    " {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2}",
-                    f.mean, f.median, f.p75, f.p90, f.max
-                ),
-                None => println!("      -"),
-            }
         }
-        let rec_total: usize = rows.iter().map(|r| r.recoveries).sum();
-        if rec_total > 0 {
-            println!("the particle cloud died and was re-seeded {rec_total} time(s)");
+        println!();
+        for (k, st) in &groups {
+            print!("{:<18} {:>5}", k, st[0].n);
+            for s in st {
+                print!(
+                    " | {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2}",
+                    s.mean, s.median, s.p75, s.p90, s.max
+                );
+            }
+            println!();
+        }
+        if wall_passes > 0 {
+            println!(
+                "every particle's step crossed a wall at {wall_passes} step(s): the cloud was let through"
+            );
+        }
+        if recoveries > 0 {
+            println!("the cloud was stuck against walls and re-seeded {recoveries} time(s)");
         }
     }
     crate::common::batch_code(&failures, paths.len())
