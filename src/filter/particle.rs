@@ -89,6 +89,9 @@ pub struct Particle {
     pub y: f64,
     /// Heading offset, rad.
     pub offset: f64,
+    /// cos and sin of `offset`, carried along so that a step needs no trigonometric call.
+    pub cos_off: f64,
+    pub sin_off: f64,
     /// Step-length scale.
     pub scale: f64,
     pub w: f64,
@@ -114,7 +117,7 @@ pub struct ParticleFilter {
     wall_passes: usize,
     passes_in_a_row: usize,
     last: Estimate,
-    /// Weights before this step's wall check.
+    /// Scratch: this step's weights for the lineage.
     prev_w: Vec<f64>,
     /// For each particle, its index in the lineage's last record.
     origin: Vec<u32>,
@@ -218,10 +221,15 @@ impl ParticleFilter {
             self.particles.push(Particle {
                 x,
                 y,
-                offset: off.sample(&mut self.rng),
+                offset: 0.0,
+                cos_off: 1.0,
+                sin_off: 0.0,
                 scale: sc.sample(&mut self.rng).max(0.3),
                 w: 1.0 / n as f64,
             });
+            let o: f64 = off.sample(&mut self.rng);
+            let p = self.particles.last_mut().expect("pushed");
+            (p.offset, p.sin_off, p.cos_off) = (o, o.sin(), o.cos());
         }
         let w = 1.0 / self.particles.len().max(1) as f64;
         for p in &mut self.particles {
@@ -244,33 +252,51 @@ impl ParticleFilter {
         let off_walk =
             Normal::new(0.0, self.s.offset_walk_deg.to_radians().max(1e-9)).expect("sd > 0");
         let sc_walk = Normal::new(0.0, self.s.scale_walk.max(1e-9)).expect("sd > 0");
-        let mut total = 0.0;
-        self.prev_w.clear();
+        let (sh, ch) = heading.sin_cos();
+        let (rx, ry) = (self.last.x, self.last.y);
+        let mut m = Moments::default();
         for p in &mut self.particles {
             // Never backwards: a negative draw would let particles dodge walls by stepping
             // to and fro.
             let l = length * p.scale * (1.0 + len_noise.sample(&mut self.rng)).max(0.1);
-            let th = heading + p.offset + head_noise.sample(&mut self.rng);
-            let (nx, ny) = (p.x + l * th.sin(), p.y + l * th.cos());
-            self.prev_w.push(p.w);
-            if grid.blocked(p.x, p.y, nx, ny) {
-                p.w = 0.0;
+            // sin/cos of heading + offset + noise by angle addition: the step's heading
+            // once, the offset carried, the small noise by its series.
+            let (sn, cn) = small_sin_cos(head_noise.sample(&mut self.rng));
+            let s1 = sh * p.cos_off + ch * p.sin_off;
+            let c1 = ch * p.cos_off - sh * p.sin_off;
+            let (sin_th, cos_th) = (s1 * cn + c1 * sn, c1 * cn - s1 * sn);
+            let (nx, ny) = (p.x + l * sin_th, p.y + l * cos_th);
+            // A killed particle keeps its weight negated, in case the whole cloud must be
+            // let through (below); it counts as zero everywhere else.
+            if p.w > 0.0 && grid.blocked(p.x, p.y, nx, ny) {
+                p.w = -p.w;
             }
             p.x = nx;
             p.y = ny;
-            p.offset += off_walk.sample(&mut self.rng);
+            let w = off_walk.sample(&mut self.rng);
+            p.offset += w;
+            let (sw, cw) = small_sin_cos(w);
+            let (so, co) = (
+                p.sin_off * cw + p.cos_off * sw,
+                p.cos_off * cw - p.sin_off * sw,
+            );
+            // Keep (cos, sin) on the unit circle (one Newton step for 1/√(c² + s²)).
+            let k = 1.5 - 0.5 * (so * so + co * co);
+            (p.sin_off, p.cos_off) = (so * k, co * k);
             p.scale = (p.scale + sc_walk.sample(&mut self.rng)).clamp(0.3, 3.0);
-            total += p.w;
+            m.add(p.w.max(0.0), nx - rx, ny - ry);
         }
+        let mut total = m.w;
         if total <= 0.0 || total.is_nan() {
             if self.passes_in_a_row < self.s.max_wall_passes {
                 // Every step crossed a wall: let this one pass with the weights before it.
                 self.passes_in_a_row += 1;
                 self.wall_passes += 1;
-                for (p, &w) in self.particles.iter_mut().zip(&self.prev_w) {
-                    p.w = w;
+                for p in &mut self.particles {
+                    p.w = p.w.abs();
                 }
-                total = self.prev_w.iter().sum();
+                m = self.moments(rx, ry);
+                total = m.w;
             } else {
                 // Still against walls: start again around the last estimate, wider each
                 // time this happens.
@@ -280,21 +306,24 @@ impl ParticleFilter {
                 let radius =
                     self.s.start_radius_m.max(1.0) * (1.0 + self.recoveries as f64).min(10.0);
                 self.seed_around(c, radius, grid);
-                total = self.particles.iter().map(|p| p.w).sum();
+                m = self.moments(rx, ry);
+                total = m.w;
             }
         } else {
             self.passes_in_a_row = 0;
         }
-        let mut sum_w2 = 0.0;
-        for p in &mut self.particles {
-            p.w /= total;
-            sum_w2 += p.w * p.w;
+        let n_eff = total * total / m.w2;
+        let est = self.estimate(&m, rx, ry, n_eff);
+        let resample = n_eff < self.s.resample_below * self.particles.len() as f64;
+        if !resample || self.lineage.is_some() {
+            // Normalised weights (killed ones 0); resampling alone does not need them.
+            for p in &mut self.particles {
+                p.w = p.w.max(0.0) / total;
+            }
         }
-        let n_eff = 1.0 / sum_w2;
-        let est = self.mean(n_eff);
         self.record();
-        if n_eff < self.s.resample_below * self.particles.len() as f64 {
-            self.resample();
+        if resample {
+            self.resample(total);
         } else {
             self.origin.clear();
             self.origin.extend(0..self.particles.len() as u32);
@@ -328,17 +357,21 @@ impl ParticleFilter {
         }
     }
 
-    fn mean(&self, n_eff: f64) -> Estimate {
-        let (mut x, mut y) = (0.0, 0.0);
+    /// Weighted sums over the particles, positions relative to (rx, ry).
+    fn moments(&self, rx: f64, ry: f64) -> Moments {
+        let mut m = Moments::default();
         for p in &self.particles {
-            x += p.w * p.x;
-            y += p.w * p.y;
+            m.add(p.w.max(0.0), p.x - rx, p.y - ry);
         }
-        let (mut vx, mut vy) = (0.0, 0.0);
-        for p in &self.particles {
-            vx += p.w * (p.x - x).powi(2);
-            vy += p.w * (p.y - y).powi(2);
-        }
+        m
+    }
+
+    /// The MMSE estimate (thesis eq. 3-31) and spread from the sums, or the cluster mean.
+    fn estimate(&self, m: &Moments, rx: f64, ry: f64, n_eff: f64) -> Estimate {
+        let (mx, my) = (m.x / m.w, m.y / m.w);
+        let (mut x, mut y) = (rx + mx, ry + my);
+        let vx = (m.xx / m.w - mx * mx).max(0.0);
+        let vy = (m.yy / m.w - my * my).max(0.0);
         if self.s.estimate == EstimateKind::Cluster
             && let Some((cx, cy)) = self.dominant_cluster()
         {
@@ -361,7 +394,7 @@ impl ParticleFilter {
         for p in &self.particles {
             *cells
                 .entry(((p.x / 2.0).floor() as i64, (p.y / 2.0).floor() as i64))
-                .or_default() += p.w;
+                .or_default() += p.w.max(0.0);
         }
         let (&(ci, cj), _) = cells.iter().max_by(|a, b| a.1.total_cmp(b.1))?;
         let (mut cx, mut cy) = (ci as f64 * 2.0 + 1.0, cj as f64 * 2.0 + 1.0);
@@ -369,7 +402,7 @@ impl ParticleFilter {
         for _ in 0..2 {
             let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
             for p in &self.particles {
-                if (p.x - cx).powi(2) + (p.y - cy).powi(2) <= r2 {
+                if p.w > 0.0 && (p.x - cx).powi(2) + (p.y - cy).powi(2) <= r2 {
                     sx += p.w * p.x;
                     sy += p.w * p.y;
                     sw += p.w;
@@ -386,29 +419,67 @@ impl ParticleFilter {
 
     /// Systematic resampling: one uniform offset, N evenly spaced pointers into the
     /// cumulative weights (weights are normalised; the last index is clamped).
-    fn resample(&mut self) {
+    /// Weights need not be normalised: `total` is their sum (negative ones count as 0).
+    fn resample(&mut self, total: f64) {
         let n = self.particles.len();
         if n == 0 {
             return;
         }
-        let step = 1.0 / n as f64;
+        let step = total / n as f64;
         let mut u = self.rng.random::<f64>() * step;
-        let mut cum = self.particles[0].w;
+        let mut cum = self.particles[0].w.max(0.0);
         let mut i = 0;
         self.scratch.clear();
         self.origin.clear();
         for _ in 0..n {
             while u > cum && i + 1 < n {
                 i += 1;
-                cum += self.particles[i].w;
+                cum += self.particles[i].w.max(0.0);
             }
             let mut p = self.particles[i];
-            p.w = step;
+            p.w = 1.0 / n as f64;
             self.scratch.push(p);
             self.origin.push(i as u32);
             u += step;
         }
         std::mem::swap(&mut self.particles, &mut self.scratch);
+    }
+}
+
+/// Running weighted sums for the estimate, fused into the particle loop.
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    w: f64,
+    w2: f64,
+    x: f64,
+    y: f64,
+    xx: f64,
+    yy: f64,
+}
+
+impl Moments {
+    #[inline]
+    fn add(&mut self, w: f64, x: f64, y: f64) {
+        self.w += w;
+        self.w2 += w * w;
+        self.x += w * x;
+        self.y += w * y;
+        self.xx += w * x * x;
+        self.yy += w * y * y;
+    }
+}
+
+/// sin and cos of an angle, by their Taylor series when it is small (|a| < 0.6 rad:
+/// error below 2e-7), else by the library.
+#[inline]
+fn small_sin_cos(a: f64) -> (f64, f64) {
+    if a.abs() < 0.6 {
+        let a2 = a * a;
+        let s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
+        let c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+        (s, c)
+    } else {
+        a.sin_cos()
     }
 }
 
@@ -447,6 +518,18 @@ mod tests {
     }
 
     #[test]
+    fn series_sin_cos_is_accurate() {
+        for k in -200..=200 {
+            let a = k as f64 * 0.005;
+            let (s, c) = small_sin_cos(a);
+            assert!(
+                (s - a.sin()).abs() < 2e-7 && (c - a.cos()).abs() < 2e-7,
+                "{a}"
+            );
+        }
+    }
+
+    #[test]
     fn resampling_keeps_weights_normalised() {
         let g = Grid::new(50, 50, 1.0);
         let mut pf = ParticleFilter::new(
@@ -461,7 +544,7 @@ mod tests {
         for (i, p) in pf.particles.iter_mut().enumerate() {
             p.w = if i == 6 { 1.0 } else { 0.0 };
         }
-        pf.resample();
+        pf.resample(1.0);
         assert_eq!(pf.particles.len(), 7);
         let s: f64 = pf.particles.iter().map(|p| p.w).sum();
         assert!((s - 1.0).abs() < 1e-12);
@@ -469,7 +552,7 @@ mod tests {
         for (i, p) in pf.particles.iter_mut().enumerate() {
             p.w = if i < 6 { 1e-17 } else { 1.0 - 6e-17 };
         }
-        pf.resample();
+        pf.resample(1.0);
         assert_eq!(pf.particles.len(), 7);
     }
 

@@ -59,13 +59,26 @@ pub struct Grid {
     /// Cells per row and rows.
     pub cols: usize,
     pub rows: usize,
-    /// Cell size in metres along x and y.
+    /// Cell size in metres along x and y (fixed at construction: the collision cache
+    /// keeps their inverses).
     pub cell_x: f64,
     pub cell_y: f64,
     /// Map coordinates of the grid's bottom-left corner, metres.
     pub origin: [f64; 2],
     /// Row 0 is the bottom row (y up).
     cells: Vec<Cell>,
+    /// Per cell, the chessboard distance in cells to the nearest cell that is not free (or
+    /// to the outside of the grid), saturated at 255; built on first use, dropped when a
+    /// cell changes. It lets [`Grid::blocked`] skip the cell walk for steps that cannot
+    /// reach a wall, which is most steps in a corridor.
+    clearance: std::sync::OnceLock<Clearance>,
+}
+
+#[derive(Clone, Debug)]
+struct Clearance {
+    cells: Vec<u8>,
+    /// 1 / cell size (x, y), so the hot path multiplies.
+    inv: [f64; 2],
 }
 
 impl Grid {
@@ -78,6 +91,7 @@ impl Grid {
             cell_y: cell,
             origin: [0.0, 0.0],
             cells: vec![Cell::Free; cols * rows],
+            clearance: Default::default(),
         }
     }
 
@@ -95,6 +109,70 @@ impl Grid {
 
     pub fn set(&mut self, col: usize, row: usize, c: Cell) {
         self.cells[row * self.cols + col] = c;
+        self.clearance = Default::default();
+    }
+
+    fn clearance(&self) -> &[u8] {
+        &self.accel().cells
+    }
+
+    fn accel(&self) -> &Clearance {
+        self.clearance.get_or_init(|| {
+            // Two-pass chamfer transform with unit costs to all 8 neighbours: exact for
+            // the chessboard metric (Rosenfeld & Pfaltz 1966).
+            let (w, h) = (self.cols, self.rows);
+            let mut d = vec![0u16; w * h];
+            for r in 0..h {
+                for c in 0..w {
+                    if self.cells[r * w + c] == Cell::Free {
+                        let border = (c + 1).min(r + 1).min(w - c).min(h - r);
+                        d[r * w + c] = border.min(u16::MAX as usize) as u16;
+                    }
+                }
+            }
+            let relax = |d: &mut Vec<u16>, r: usize, c: usize, nr: usize, nc: usize| {
+                let v = d[nr * w + nc].saturating_add(1);
+                if v < d[r * w + c] {
+                    d[r * w + c] = v;
+                }
+            };
+            for r in 0..h {
+                for c in 0..w {
+                    if r > 0 {
+                        relax(&mut d, r, c, r - 1, c);
+                        if c > 0 {
+                            relax(&mut d, r, c, r - 1, c - 1);
+                        }
+                        if c + 1 < w {
+                            relax(&mut d, r, c, r - 1, c + 1);
+                        }
+                    }
+                    if c > 0 {
+                        relax(&mut d, r, c, r, c - 1);
+                    }
+                }
+            }
+            for r in (0..h).rev() {
+                for c in (0..w).rev() {
+                    if r + 1 < h {
+                        relax(&mut d, r, c, r + 1, c);
+                        if c > 0 {
+                            relax(&mut d, r, c, r + 1, c - 1);
+                        }
+                        if c + 1 < w {
+                            relax(&mut d, r, c, r + 1, c + 1);
+                        }
+                    }
+                    if c + 1 < w {
+                        relax(&mut d, r, c, r, c + 1);
+                    }
+                }
+            }
+            Clearance {
+                cells: d.into_iter().map(|v| v.min(255) as u8).collect(),
+                inv: [1.0 / self.cell_x, 1.0 / self.cell_y],
+            }
+        })
     }
 
     /// Marks the cells of a rectangle (metres) as `c` (for hand-made maps and tests).
@@ -132,19 +210,47 @@ impl Grid {
     /// leave the grid)? Exact on the grid: every cell the segment passes through is visited
     /// once (Amanatides & Woo 1987).
     pub fn blocked(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
-        let fx0 = (x0 - self.origin[0]) / self.cell_x;
-        let fy0 = (y0 - self.origin[1]) / self.cell_y;
-        let fx1 = (x1 - self.origin[0]) / self.cell_x;
-        let fy1 = (y1 - self.origin[1]) / self.cell_y;
-        if !(fx0.is_finite() && fy0.is_finite() && fx1.is_finite() && fy1.is_finite()) {
+        let a = self.accel();
+        let fx0 = (x0 - self.origin[0]) * a.inv[0];
+        let fy0 = (y0 - self.origin[1]) * a.inv[1];
+        let fx1 = (x1 - self.origin[0]) * a.inv[0];
+        let fy1 = (y1 - self.origin[1]) * a.inv[1];
+        // Also false for NaN; a start left of or below the grid is outside it.
+        if !(fx0 >= 0.0 && fy0 >= 0.0 && fx1.is_finite() && fy1.is_finite()) {
             return true;
         }
-        let (mut c, mut r) = (fx0.floor() as i64, fy0.floor() as i64);
-        let (ce, re) = (fx1.floor() as i64, fy1.floor() as i64);
-        let (cols, rows) = (self.cols as i64, self.rows as i64);
-        let inside = |c: i64, r: i64| c >= 0 && r >= 0 && c < cols && r < rows;
         let dx = fx1 - fx0;
         let dy = fy1 - fy0;
+        // Truncation is floor here (fx0, fy0 ≥ 0), and much cheaper than a floor call.
+        let (mut c, mut r) = (fx0 as i64, fy0 as i64);
+        let (cols, rows) = (self.cols as i64, self.rows as i64);
+        if c >= cols || r >= rows {
+            return true;
+        }
+        // Every cell the segment touches is within max(⌈|dx|⌉, ⌈|dy|⌉) cells (chessboard) of
+        // the start cell; when the nearest wall is farther, nothing is hit.
+        let k = a.cells[(r * cols + c) as usize];
+        if k == 0 {
+            return true;
+        }
+        // ⌈m⌉ < k, tested as m < k − 1 (the same but at integers, where it is stricter).
+        if dx.abs().max(dy.abs()) < (k - 1) as f64 {
+            return false;
+        }
+        // Ending outside the grid crosses its edge.
+        if !(fx1 >= 0.0 && fy1 >= 0.0 && fx1 < cols as f64 && fy1 < rows as f64) {
+            return true;
+        }
+        self.walk(fx0, fy0, fx1, fy1)
+    }
+
+    /// The cell walk of [`Grid::blocked`], in cell units, both ends inside the grid.
+    fn walk(&self, fx0: f64, fy0: f64, fx1: f64, fy1: f64) -> bool {
+        let (dx, dy) = (fx1 - fx0, fy1 - fy0);
+        let (mut c, mut r) = (fx0 as i64, fy0 as i64);
+        let (cols, rows) = (self.cols as i64, self.rows as i64);
+        let (ce, re) = (fx1 as i64, fy1 as i64);
+        let inside = |c: i64, r: i64| c >= 0 && r >= 0 && c < cols && r < rows;
         let step_c: i64 = if dx > 0.0 { 1 } else { -1 };
         let step_r: i64 = if dy > 0.0 { 1 } else { -1 };
         // Parameter t in [0, 1] along the segment at the next vertical / horizontal line.
@@ -270,6 +376,7 @@ impl Grid {
             cell_y: height_m / h as f64,
             origin: [0.0, 0.0],
             cells: vec![Cell::Free; w * h],
+            clearance: Default::default(),
         };
         let transparent = |px: &image::Rgba<u8>| px.0[3] < rules.alpha_min;
         for (x, y, px) in img.enumerate_pixels() {
@@ -379,6 +486,56 @@ mod tests {
                 assert!(g.blocked(x0, y0, x1, y1), "missed ({x0},{y0})-({x1},{y1})");
             }
         }
+    }
+
+    #[test]
+    fn the_clearance_shortcut_agrees_with_the_cell_walk() {
+        let mut s = 99u64;
+        let mut rnd = |m: f64| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * m
+        };
+        let mut g = Grid::new(80, 60, 0.5);
+        for _ in 0..40 {
+            let (c, r) = (rnd(80.0) as usize, rnd(60.0) as usize);
+            g.set(c, r, Cell::Obstacle);
+        }
+        let (mut shortcuts, mut n) = (0, 0);
+        for _ in 0..20000 {
+            let (x0, y0) = (rnd(40.0), rnd(30.0));
+            let (l, a) = (rnd(6.0), rnd(std::f64::consts::TAU));
+            let (x1, y1) = (x0 + l * a.cos(), y0 + l * a.sin());
+            let (fx0, fy0, fx1, fy1) = (x0 / 0.5, y0 / 0.5, x1 / 0.5, y1 / 0.5);
+            if !g.is_free(x0, y0) {
+                continue;
+            }
+            n += 1;
+            let k = g.clearance()[fy0 as usize * 80 + fx0 as usize] as f64;
+            shortcuts += ((fx1 - fx0).abs().max((fy1 - fy0).abs()) < k - 1.0) as usize;
+            let expected = if (0.0..80.0).contains(&fx1) && (0.0..60.0).contains(&fy1) {
+                g.walk(fx0, fy0, fx1, fy1)
+            } else {
+                true
+            };
+            assert_eq!(
+                g.blocked(x0, y0, x1, y1),
+                expected,
+                "({x0},{y0})-({x1},{y1})"
+            );
+        }
+        assert!(
+            shortcuts > n / 10,
+            "the shortcut was taken {shortcuts} of {n} times"
+        );
+        // The transform itself: next to an obstacle 1, at the border 1, free interior more.
+        let mut g = Grid::new(9, 9, 1.0);
+        g.set(4, 4, Cell::Obstacle);
+        let k = g.clearance();
+        assert_eq!(k[4 * 9 + 4], 0);
+        assert_eq!(k[4 * 9 + 5], 1);
+        assert_eq!(k[3 * 9 + 3], 1);
+        assert_eq!(k[2 * 9 + 2], 2);
+        assert_eq!(k[0], 1);
     }
 
     #[test]
