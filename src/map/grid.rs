@@ -112,6 +112,7 @@ impl Grid {
         self.clearance = Default::default();
     }
 
+    #[cfg(test)]
     fn clearance(&self) -> &[u8] {
         &self.accel().cells
     }
@@ -222,7 +223,7 @@ impl Grid {
         let dx = fx1 - fx0;
         let dy = fy1 - fy0;
         // Truncation is floor here (fx0, fy0 ≥ 0), and much cheaper than a floor call.
-        let (mut c, mut r) = (fx0 as i64, fy0 as i64);
+        let (c, r) = (fx0 as i64, fy0 as i64);
         let (cols, rows) = (self.cols as i64, self.rows as i64);
         if c >= cols || r >= rows {
             return true;
