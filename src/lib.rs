@@ -20,6 +20,7 @@
 pub mod attitude;
 pub mod config;
 pub mod error;
+pub mod events;
 pub mod filter;
 pub mod io;
 pub mod map;

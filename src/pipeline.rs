@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::attitude::{self, Calibration, EkfSettings, quat};
 use crate::error::{Error, Result};
+use crate::events::Event;
 use crate::filter::{TrackPoint, dead_reckon};
 use crate::recording::{Recording, SensorKind};
 use crate::steps::heading::{HeadingMethod, forward_hint, step_headings};
@@ -131,31 +132,31 @@ impl StepsAndHeadings {
     }
 
     /// The map-aided particle filter over these steps: its estimate after each step and,
-    /// when `pf.smoothing` asks for one, the smoothed trajectory.
-    pub fn filter(
-        &self,
-        start: [f64; 2],
-        t0: f64,
-        grid: &crate::map::Grid,
-        pf: &crate::filter::PfSettings,
-    ) -> Result<FilterRun> {
-        let mut f = crate::filter::ParticleFilter::new(pf.clone(), start, grid)?;
+    /// when `pf.smoothing` asks for one, the smoothed trajectory. `events` (in time order)
+    /// reweight the cloud by the `landmarks` of their type when they happen.
+    pub fn filter(&self, input: &FilterInput) -> Result<FilterRun> {
+        let (grid, pf) = (input.grid, input.pf);
+        let t0 = input.t0;
+        let first_heading = self
+            .headings
+            .iter()
+            .flatten()
+            .next()
+            .copied()
+            .unwrap_or(0.0);
+        let mut f =
+            crate::filter::ParticleFilter::start(pf.clone(), &input.start, first_heading, grid)?;
+        let e0 = f.current();
         let first = FilterPoint {
             t: t0,
-            x: start[0],
-            y: start[1],
-            heading: self
-                .headings
-                .iter()
-                .flatten()
-                .next()
-                .copied()
-                .unwrap_or(0.0),
-            std_x: 0.0,
-            std_y: 0.0,
+            x: e0.x,
+            y: e0.y,
+            heading: first_heading,
+            std_x: e0.std_x,
+            std_y: e0.std_y,
         };
         let mut out = vec![first];
-        let mut heading = out[0].heading;
+        let mut heading = first_heading;
         let mut smoothed = Vec::new();
         let point = |t: f64, heading: f64, e: &crate::filter::Estimate| FilterPoint {
             t,
@@ -165,16 +166,41 @@ impl StepsAndHeadings {
             std_x: e.std_x,
             std_y: e.std_y,
         };
+        let mut events = input.events.iter().peekable();
+        let (mut used, mut ignored) = (0, Vec::new());
+        let mut apply = |f: &mut crate::filter::ParticleFilter, e: &Event| {
+            let points = crate::map::landmarks::of_kind(input.landmarks, &e.kind);
+            if points.is_empty() {
+                ignored.push(format!(
+                    "{:.2} s {}: no landmark of that type on the map",
+                    e.t, e.kind
+                ));
+            } else if f.landmark(&points, e.confidence) {
+                used += 1;
+            } else {
+                ignored.push(format!(
+                    "{:.2} s {}: no particle near any {}",
+                    e.t, e.kind, e.kind
+                ));
+            }
+        };
         for (s, h) in self.steps.iter().zip(&self.headings) {
             if let Some(h) = h {
                 heading = *h;
             }
             let Some(l) = s.length_m else { continue };
+            // Events that happened before this step's end reweight the cloud first.
+            while let Some(e) = events.next_if(|e| e.t <= s.t) {
+                apply(&mut f, e);
+            }
             let e = f.step(l, heading, grid);
             let n = f.particles().len().max(1) as f64;
             let offset = f.particles().iter().map(|p| p.offset).sum::<f64>() / n;
             out.push(point(s.t.max(t0), heading + offset, &e));
             smoothed.extend(f.take_smoothed());
+        }
+        for e in events {
+            apply(&mut f, e);
         }
         smoothed.extend(f.finish());
         let smoothed = (pf.smoothing != crate::filter::Smoothing::Off).then(|| {
@@ -193,8 +219,21 @@ impl StepsAndHeadings {
             wall_passes: f.wall_passes(),
             offset_deg,
             scale,
+            events_used: used,
+            events_ignored: ignored,
         })
     }
+}
+
+/// What the particle filter runs on besides the steps.
+pub struct FilterInput<'a> {
+    pub start: crate::filter::Start,
+    /// Time of the start, s.
+    pub t0: f64,
+    pub grid: &'a crate::map::Grid,
+    pub landmarks: &'a [crate::map::Landmark],
+    pub events: &'a [Event],
+    pub pf: &'a crate::filter::PfSettings,
 }
 
 /// What [`StepsAndHeadings::filter`] produced.
@@ -212,6 +251,9 @@ pub struct FilterRun {
     /// (added to the measured heading) and step-length scale.
     pub offset_deg: [f64; 2],
     pub scale: [f64; 2],
+    /// Landmark events that reweighted the cloud, and those that did not (with why).
+    pub events_used: usize,
+    pub events_ignored: Vec<String>,
 }
 
 impl FilterRun {

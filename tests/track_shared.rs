@@ -131,3 +131,116 @@ fn particle_filter_on_the_floor_plans() {
     ]);
     assert_eq!(again.stdout, again2.stdout);
 }
+
+/// Door events logged at every third waypoint of a real trace, with "doors" mapped at those
+/// waypoints: the filter's error must drop well below the run without them.
+#[test]
+fn landmark_events_lower_the_error_on_a_real_trace() {
+    let rec = data().join("ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
+    let text = {
+        use std::io::Read;
+        let mut s = String::new();
+        flate2::read::GzDecoder::new(std::fs::File::open(&rec).unwrap())
+            .read_to_string(&mut s)
+            .unwrap();
+        s
+    };
+    let mut wps: Vec<(i64, String, String)> = text
+        .lines()
+        .filter(|l| l.contains("\tTYPE_WAYPOINT\t"))
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            (f[0].parse().unwrap(), f[2].to_string(), f[3].to_string())
+        })
+        .collect();
+    wps.sort_by_key(|w| w.0);
+    let dir = tempfile::tempdir().unwrap();
+    let (ev, lm) = (dir.path().join("events.csv"), dir.path().join("doors.csv"));
+    let (mut e, mut l) = ("t,type\n".to_string(), "x,y,type\n".to_string());
+    for w in wps.iter().skip(2).step_by(3) {
+        e.push_str(&format!("{},door\n", w.0));
+        l.push_str(&format!("{},{},door\n", w.1, w.2));
+    }
+    std::fs::write(&ev, e).unwrap();
+    std::fs::write(&lm, l).unwrap();
+    let mean = |extra: &[&str]| {
+        let mut args = vec![
+            "eval",
+            "track",
+            rec.to_str().unwrap(),
+            "--map",
+            "auto",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let r = pdr(&args);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        f(&v["pooled"]["filter"]["all"]["mean"])
+    };
+    let without = mean(&[]);
+    let with = mean(&[
+        "--events",
+        ev.to_str().unwrap(),
+        "--landmarks",
+        lm.to_str().unwrap(),
+    ]);
+    // Measured: 6.78 m without, 1.97 m with.
+    assert!(
+        with < 0.7 * without,
+        "with events {with} m, without {without} m"
+    );
+    // A broken events file is reported at its line.
+    std::fs::write(&ev, "t,type\n12,door\nlater,door\n").unwrap();
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--events",
+        ev.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("events.csv:3"), "{}", r.stderr);
+}
+
+/// The TUM file holds the same trajectory as the CSV: times, positions, and the heading
+/// as a rotation about the up axis.
+#[test]
+fn tum_output_matches_the_csv() {
+    let rec = data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, tum) = (dir.path().join("t.csv"), dir.path().join("t.tum"));
+    for out in [&csv, &tum] {
+        let r = pdr(&[
+            "track",
+            rec.to_str().unwrap(),
+            "--map",
+            "auto",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    let rows = |p: &std::path::Path, sep: char| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(sep).map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    let (c, t) = (rows(&csv, ','), rows(&tum, ' '));
+    assert_eq!(c.len(), t.len());
+    assert!(c.len() > 50);
+    for (c, t) in c.iter().zip(&t) {
+        assert_eq!(t.len(), 8);
+        assert!((c[0] - t[0]).abs() < 1e-3 && (c[1] - t[1]).abs() < 1e-3);
+        assert!((c[2] - t[2]).abs() < 1e-3 && t[3] == 0.0);
+        // Back from the quaternion: yaw from east, counter-clockwise → azimuth.
+        let yaw = 2.0 * t[6].atan2(t[7]);
+        let az = (90.0 - yaw.to_degrees()).rem_euclid(360.0);
+        let d = (az - c[3].rem_euclid(360.0) + 540.0).rem_euclid(360.0) - 180.0;
+        assert!(d.abs() < 0.05, "azimuth {az} vs {}", c[3]);
+    }
+}

@@ -5,6 +5,6 @@ pub mod particle;
 pub mod shs;
 pub mod smoother;
 
-pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings};
+pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings, Start};
 pub use shs::{TrackPoint, dead_reckon};
 pub use smoother::Smoothing;

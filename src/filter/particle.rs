@@ -50,6 +50,9 @@ pub struct PfSettings {
     /// the step before) up to this many steps in a row before re-seeding around the last
     /// estimate: one wrong heading should not throw the cloud away.
     pub max_wall_passes: usize,
+    /// The spread of a landmark event's position around its mapped landmark, m (the
+    /// Gaussian of thesis Fig. 3-4b).
+    pub landmark_sd_m: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -79,8 +82,20 @@ impl Default for PfSettings {
             cluster_radius_m: 3.0,
             smoothing: Smoothing::Off,
             max_wall_passes: 3,
+            landmark_sd_m: 1.5,
         }
     }
+}
+
+/// Where the walk starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// A known point, within `start_radius_m`.
+    Point([f64; 2]),
+    /// A known point and heading (azimuth, rad, clockwise from the map's north).
+    Pose([f64; 2], f64),
+    /// Nowhere known: particles over all free space (global localisation).
+    Anywhere,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,12 +144,54 @@ pub struct ParticleFilter {
 impl ParticleFilter {
     /// Particles on free cells within `start_radius_m` of `start`.
     pub fn new(settings: PfSettings, start: [f64; 2], grid: &Grid) -> Result<Self> {
+        Self::start(settings, &Start::Point(start), 0.0, grid)
+    }
+
+    /// A filter from any [`Start`]; `first_heading` is the first measured heading (azimuth,
+    /// rad), which a known start heading turns into the offset's prior.
+    pub fn start(
+        settings: PfSettings,
+        start: &Start,
+        first_heading: f64,
+        grid: &Grid,
+    ) -> Result<Self> {
+        let centre = match start {
+            Start::Point(c) | Start::Pose(c, _) => *c,
+            Start::Anywhere => {
+                let (w, h) = grid.size_m();
+                [grid.origin[0] + w / 2.0, grid.origin[1] + h / 2.0]
+            }
+        };
+        let mut pf = Self::empty(settings, centre)?;
+        match start {
+            Start::Point(c) => pf.seed_around(*c, pf.s.start_radius_m, grid),
+            Start::Pose(c, heading) => {
+                // The offset that turns the measured heading into the known one, known to
+                // a few degrees.
+                let d = heading - first_heading;
+                let mean = d.sin().atan2(d.cos());
+                let sd = pf.s.offset_sd_deg.min(5.0);
+                pf.seed(*c, pf.s.start_radius_m, mean, sd, grid);
+            }
+            Start::Anywhere => {
+                if grid.free_fraction() <= 0.0 {
+                    return Err(Error::Usage(
+                        "the map has no free cell to start the particles on".into(),
+                    ));
+                }
+                pf.seed_uniform(grid);
+            }
+        }
+        Ok(pf)
+    }
+
+    fn empty(settings: PfSettings, start: [f64; 2]) -> Result<Self> {
         if settings.particles == 0 {
             return Err(Error::Usage(
                 "the particle filter needs at least one particle".into(),
             ));
         }
-        let mut pf = ParticleFilter {
+        let pf = ParticleFilter {
             rng: SmallRng::seed_from_u64(settings.seed),
             particles: Vec::with_capacity(settings.particles),
             scratch: Vec::with_capacity(settings.particles),
@@ -155,7 +212,6 @@ impl ParticleFilter {
             },
             s: settings,
         };
-        pf.seed_around(start, pf.s.start_radius_m, grid);
         Ok(pf)
     }
 
@@ -166,6 +222,13 @@ impl ParticleFilter {
     /// How often every particle died and the cloud was re-seeded.
     pub fn recoveries(&self) -> usize {
         self.recoveries
+    }
+
+    /// The estimate of the cloud as it is now.
+    pub fn current(&self) -> Estimate {
+        let m = self.moments(0.0, 0.0);
+        let n_eff = m.w * m.w / m.w2.max(1e-300);
+        self.estimate(&m, 0.0, 0.0, n_eff)
     }
 
     /// How many steps the whole cloud crossed a wall (and was let through).
@@ -205,17 +268,57 @@ impl ParticleFilter {
     }
 
     fn seed_around(&mut self, c: [f64; 2], radius: f64, grid: &Grid) {
+        self.seed(c, radius, 0.0, self.s.offset_sd_deg, grid);
+    }
+
+    /// Particles uniformly over the free cells of the whole map (global localisation).
+    fn seed_uniform(&mut self, grid: &Grid) {
+        let (w, h) = grid.size_m();
+        let o = grid.origin;
+        self.seed_with(
+            |rng| {
+                [
+                    o[0] + w * rng.random::<f64>(),
+                    o[1] + h * rng.random::<f64>(),
+                ]
+            },
+            0.0,
+            self.s.offset_sd_deg,
+            grid,
+        );
+    }
+
+    /// Particles on free cells of a disc, offsets N(`offset_mean`, `offset_sd_deg`°).
+    fn seed(&mut self, c: [f64; 2], radius: f64, offset_mean: f64, offset_sd: f64, grid: &Grid) {
+        self.seed_with(
+            |rng| {
+                let r = radius * rng.random::<f64>().sqrt();
+                let a = rng.random::<f64>() * std::f64::consts::TAU;
+                [c[0] + r * a.cos(), c[1] + r * a.sin()]
+            },
+            offset_mean,
+            offset_sd,
+            grid,
+        );
+    }
+
+    fn seed_with(
+        &mut self,
+        mut draw: impl FnMut(&mut SmallRng) -> [f64; 2],
+        offset_mean: f64,
+        offset_sd_deg: f64,
+        grid: &Grid,
+    ) {
         let n = self.s.particles;
-        let off = Normal::new(0.0, self.s.offset_sd_deg.to_radians().max(1e-9)).expect("sd > 0");
+        let off = Normal::new(offset_mean, offset_sd_deg.to_radians().max(1e-9)).expect("sd > 0");
         let sc = Normal::new(1.0, self.s.scale_sd.max(1e-9)).expect("sd > 0");
         self.particles.clear();
         let mut tries = 0;
-        while self.particles.len() < n && tries < 50 * n {
+        while self.particles.len() < n && tries < 200 * n {
             tries += 1;
-            let r = radius * self.rng.random::<f64>().sqrt();
-            let a = self.rng.random::<f64>() * std::f64::consts::TAU;
-            let (x, y) = (c[0] + r * a.cos(), c[1] + r * a.sin());
-            if tries < 40 * n && !grid.is_free(x, y) {
+            let [x, y] = draw(&mut self.rng);
+            // Free cells only; after many misses (a disc inside a wall), anywhere.
+            if tries < 150 * n && !grid.is_free(x, y) {
                 continue;
             }
             self.particles.push(Particle {
@@ -320,17 +423,58 @@ impl ParticleFilter {
             for p in &mut self.particles {
                 p.w = p.w.max(0.0) / total;
             }
+            total = 1.0;
         }
         self.record();
+        // From here on, particle i descends from node i of the record just made.
+        self.origin.clear();
+        self.origin.extend(0..self.particles.len() as u32);
         if resample {
             self.resample(total);
-        } else {
-            self.origin.clear();
-            self.origin.extend(0..self.particles.len() as u32);
         }
         self.steps += 1;
         self.last = est;
         est
+    }
+
+    /// A landmark event (a door opened, ...): reweights each particle by a Gaussian of its
+    /// distance to the nearest of `points` (thesis Fig. 3-4b), mixed with a uniform part of
+    /// weight 1 − `confidence` for a recognised (not logged) event. Returns false, changing
+    /// nothing, when no particle is near any of them (the event is then not believed).
+    pub fn landmark(&mut self, points: &[[f64; 2]], confidence: f64) -> bool {
+        if points.is_empty() || self.particles.is_empty() {
+            return false;
+        }
+        let k = -0.5 / self.s.landmark_sd_m.max(1e-3).powi(2);
+        let c = confidence.clamp(0.0, 1.0);
+        let mut lik = Vec::with_capacity(self.particles.len());
+        let mut best = 0.0f64;
+        for p in &self.particles {
+            let d2 = points
+                .iter()
+                .map(|q| (p.x - q[0]).powi(2) + (p.y - q[1]).powi(2))
+                .fold(f64::INFINITY, f64::min);
+            let l = (k * d2).exp();
+            best = best.max(l * p.w.max(0.0));
+            lik.push(c * l + (1.0 - c));
+        }
+        // Beyond ~4 sd of every landmark: the event contradicts the whole cloud.
+        if best <= 0.0 || best < 1e-4 / self.particles.len() as f64 {
+            return false;
+        }
+        let mut m = Moments::default();
+        for (p, l) in self.particles.iter_mut().zip(&lik) {
+            p.w = p.w.max(0.0) * l;
+            m.add(p.w, 0.0, 0.0);
+        }
+        let n = self.particles.len() as f64;
+        for p in &mut self.particles {
+            p.w /= m.w;
+        }
+        if m.w * m.w / m.w2 < self.s.resample_below * n {
+            self.resample(1.0);
+        }
+        true
     }
 
     /// This step's particles into the lineage (before resampling, with their weights).
@@ -430,7 +574,7 @@ impl ParticleFilter {
         let mut cum = self.particles[0].w.max(0.0);
         let mut i = 0;
         self.scratch.clear();
-        self.origin.clear();
+        let old = std::mem::take(&mut self.origin);
         for _ in 0..n {
             while u > cum && i + 1 < n {
                 i += 1;
@@ -439,7 +583,8 @@ impl ParticleFilter {
             let mut p = self.particles[i];
             p.w = 1.0 / n as f64;
             self.scratch.push(p);
-            self.origin.push(i as u32);
+            // Ancestry composes: the copy descends from what particle i descended from.
+            self.origin.push(old.get(i).copied().unwrap_or(i as u32));
             u += step;
         }
         std::mem::swap(&mut self.particles, &mut self.scratch);
@@ -515,6 +660,62 @@ mod tests {
         assert!((4.0..6.0).contains(&e.x), "estimate x = {}", e.x);
         assert!((e.y - 32.5).abs() < 4.0, "estimate y = {}", e.y);
         assert_eq!(pf.recoveries(), 0);
+    }
+
+    #[test]
+    fn door_events_pull_the_cloud_along_the_corridor() {
+        let g = corridor();
+        // The walker's steps are 0.7 m, but they are measured as 0.55 m (scale 0.79,
+        // beyond the prior's sd): without events the estimate falls behind.
+        let doors = [[5.0, 10.0], [5.0, 20.0], [5.0, 30.0]];
+        let run = |events: bool| {
+            let mut pf = ParticleFilter::new(PfSettings::default(), [5.0, 1.0], &g).unwrap();
+            let mut y: f64 = 1.0;
+            let mut used = 0;
+            let mut e = None;
+            for _ in 0..44 {
+                y += 0.7;
+                e = Some(pf.step(0.55, 0.0, &g));
+                if events && doors.iter().any(|d| (d[1] - y).abs() < 0.35) {
+                    used += pf.landmark(&doors, 1.0) as usize;
+                }
+            }
+            ((e.unwrap().y - y).abs(), used)
+        };
+        let (without, _) = run(false);
+        let (with, used) = run(true);
+        assert_eq!(used, 3);
+        assert!(
+            without > 3.0,
+            "without events the estimate lags by {without} m"
+        );
+        assert!(with < 0.5 * without, "with {with} m, without {without} m");
+        // An event far from every landmark is not believed.
+        let mut pf = ParticleFilter::new(PfSettings::default(), [5.0, 1.0], &g).unwrap();
+        assert!(!pf.landmark(&[[5.0, 39.0]], 1.0));
+        assert!(!pf.landmark(&[], 1.0));
+    }
+
+    #[test]
+    fn known_heading_and_global_starts() {
+        let g = corridor();
+        // Measured heading 30° off; the start pose says the walker faces north.
+        let mut pf = ParticleFilter::start(
+            PfSettings::default(),
+            &Start::Pose([5.0, 1.0], 0.0),
+            30f64.to_radians(),
+            &g,
+        )
+        .unwrap();
+        let (off, _) = pf.unknowns();
+        assert!((off[0] + 30.0).abs() < 1.0, "offset {off:?}");
+        let e = (0..20).fold(None, |_, _| Some(pf.step(0.7, 30f64.to_radians(), &g)));
+        assert!((e.unwrap().y - 15.0).abs() < 2.0 && pf.recoveries() == 0);
+        // Anywhere: every particle on a free cell, spread over the corridor.
+        let pf = ParticleFilter::start(PfSettings::default(), &Start::Anywhere, 0.0, &g).unwrap();
+        assert!(pf.particles().iter().all(|p| g.is_free(p.x, p.y)));
+        let e = pf.current();
+        assert!((e.x - 5.0).abs() < 0.2 && (e.y - 20.0).abs() < 1.0 && e.std_y > 10.0);
     }
 
     #[test]

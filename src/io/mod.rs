@@ -18,6 +18,7 @@ pub mod ilc;
 pub mod oxford;
 pub mod senslogs;
 pub mod sle;
+pub mod table;
 pub mod text;
 
 use std::fmt;

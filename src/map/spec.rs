@@ -6,6 +6,7 @@
 //! image = "floor_image.png"     # relative to this file
 //! width_m = 320.08              # or meters_per_pixel = 0.4
 //! height_m = 231.77             # optional with width_m: the image's aspect gives it
+//! landmarks = "doors.csv"      # optional: x,y,type (or GeoJSON points), metres
 //! [rules]                       # optional, ILC rule B by default
 //! fill_r_max = 215
 //! ```
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::grid::{ColourRules, Grid};
+use super::landmarks::Landmark;
 use crate::error::{Error, Result};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +34,9 @@ pub struct MapSpec {
     pub meters_per_pixel: Option<f64>,
     #[serde(default)]
     pub rules: ColourRules,
+    /// Doors, stairs, lifts: a CSV `x,y,type` or GeoJSON points, relative to this file.
+    #[serde(default)]
+    pub landmarks: Option<PathBuf>,
 }
 
 /// A loaded floor.
@@ -40,6 +45,7 @@ pub struct FloorMap {
     pub name: String,
     pub source: PathBuf,
     pub grid: Grid,
+    pub landmarks: Vec<Landmark>,
 }
 
 /// Loads a map spec (TOML) or an ILC floor folder.
@@ -71,7 +77,12 @@ pub fn load(path: &Path) -> Result<FloorMap> {
         }
     };
     let grid = Grid::from_image(&image, width, height, &spec.rules)?;
+    let landmarks = match &spec.landmarks {
+        Some(l) => super::landmarks::load(&base.join(l))?,
+        None => Vec::new(),
+    };
     Ok(FloorMap {
+        landmarks,
         name: spec.name.unwrap_or_else(|| {
             path.file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -108,9 +119,17 @@ pub fn load_ilc_floor(dir: &Path) -> Result<FloorMap> {
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    // ILC floors have no landmark file; one named landmarks.csv beside the plan is used.
+    let lm = dir.join("landmarks.csv");
+    let landmarks = if lm.is_file() {
+        super::landmarks::load(&lm)?
+    } else {
+        Vec::new()
+    };
     Ok(FloorMap {
         name,
         source: dir.to_path_buf(),
         grid,
+        landmarks,
     })
 }

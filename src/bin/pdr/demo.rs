@@ -64,13 +64,21 @@ fn go(a: Args) -> pdr::Result<()> {
         name: "ILC site1 B1".into(),
         source: PathBuf::from("demo/ilc-B1"),
         grid,
+        landmarks: Vec::new(),
     };
     let o = Options::default();
     let (start, t0) = pipeline::first_waypoint(&rec)?;
     let wps = rec.truth.waypoints.clone().unwrap_or_default();
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(start, t0);
-    let run = sh.filter(start, t0, &map.grid, &Default::default())?;
+    let run = sh.filter(&pipeline::FilterInput {
+        start: pdr::filter::Start::Point(start),
+        t0,
+        grid: &map.grid,
+        landmarks: &[],
+        events: &[],
+        pf: &Default::default(),
+    })?;
     let pf_pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
     let stats = |e: Vec<pdr::eval::track::WaypointError>| {
         Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>())

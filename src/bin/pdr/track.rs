@@ -8,15 +8,26 @@ use rayon::prelude::*;
 
 use pdr::eval::Stats;
 use pdr::eval::track::{WaypointError, waypoint_errors};
+use pdr::filter::Start;
 use pdr::pipeline::{self, HeadingSource, Options};
 use pdr::steps::heading::HeadingMethod;
 
 #[derive(clap::Args, Clone)]
 pub struct TrackOpts {
     /// Start: `first-waypoint` (the recording's first ground-truth position, nothing else
-    /// from the truth) or `x,y` in the map's metres.
+    /// from the truth), `x,y` in the map's metres, `x,y,heading` (heading in degrees
+    /// clockwise from the map's north), or `anywhere` (particles over the whole map: global
+    /// localisation; needs many particles, and the SHS then starts at the first waypoint,
+    /// or 0,0 without one).
     #[arg(long, default_value = "first-waypoint", value_name = "START")]
     pub start: String,
+    /// Landmark events, a CSV `t,type[,device][,confidence]` (t on the recording's clock):
+    /// each reweights the particles by their distance to the map's landmarks of that type.
+    #[arg(long, value_name = "FILE", requires = "map")]
+    pub events: Option<PathBuf>,
+    /// Landmarks (CSV `x,y,type` or GeoJSON points, map metres), added to the map's own.
+    #[arg(long, value_name = "FILE", requires = "map")]
+    pub landmarks: Option<PathBuf>,
     /// A step-length profile from `pdr fit-steps` (default: Tian, K = 0.3076 from the SLE
     /// walks, height 1.75 m unless known).
     #[arg(long, value_name = "FILE")]
@@ -110,13 +121,28 @@ impl TrackOpts {
         Ok(s)
     }
 
-    fn start(&self, rec: &pdr::Recording) -> pdr::Result<([f64; 2], f64)> {
-        if self.start == "first-waypoint" {
-            return pipeline::first_waypoint(rec);
+    /// The filter's start, the SHS's start point, and the start time.
+    fn start(&self, rec: &pdr::Recording) -> pdr::Result<(Start, [f64; 2], f64)> {
+        let t_first = rec
+            .stream(pdr::SensorKind::Accelerometer)
+            .and_then(|s| s.t.first().copied())
+            .unwrap_or(0.0);
+        match self.start.as_str() {
+            "first-waypoint" => {
+                let (p, t) = pipeline::first_waypoint(rec)?;
+                return Ok((Start::Point(p), p, t));
+            }
+            "anywhere" => {
+                let p = pipeline::first_waypoint(rec)
+                    .map(|w| w.0)
+                    .unwrap_or([0.0, 0.0]);
+                return Ok((Start::Anywhere, p, t_first));
+            }
+            _ => {}
         }
         let bad = || {
             pdr::Error::Usage(format!(
-                "--start wants first-waypoint or x,y in metres, got '{}'",
+                "--start wants first-waypoint, anywhere, x,y or x,y,heading (metres, degrees), got '{}'",
                 self.start
             ))
         };
@@ -125,15 +151,106 @@ impl TrackOpts {
             .split(',')
             .map(|s| s.trim().parse().map_err(|_| bad()))
             .collect::<pdr::Result<_>>()?;
-        if v.len() != 2 {
-            return Err(bad());
+        match v[..] {
+            [x, y] => Ok((Start::Point([x, y]), [x, y], t_first)),
+            [x, y, h] => Ok((Start::Pose([x, y], h.to_radians()), [x, y], t_first)),
+            _ => Err(bad()),
         }
-        let t0 = rec
-            .stream(pdr::SensorKind::Accelerometer)
-            .and_then(|s| s.t.first().copied())
-            .unwrap_or(0.0);
-        Ok(([v[0], v[1]], t0))
     }
+
+    /// The events file (if any) and the extra landmarks.
+    fn events(&self) -> pdr::Result<(Vec<pdr::events::Event>, Vec<pdr::map::Landmark>)> {
+        let events = match &self.events {
+            Some(p) => {
+                let (e, notes) = pdr::events::read_csv(p)?;
+                for n in notes {
+                    eprintln!("note: {}: {n}", p.display());
+                }
+                e
+            }
+            None => Vec::new(),
+        };
+        let landmarks = match &self.landmarks {
+            Some(p) => pdr::map::landmarks::load(p)?,
+            None => Vec::new(),
+        };
+        Ok((events, landmarks))
+    }
+}
+
+/// Trajectory file formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OutputFormat {
+    /// `t,x,y,heading[,std_x,std_y]` with a header.
+    Csv,
+    /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
+    /// rotation about the map's up axis from x (east) to the walking direction.
+    Tum,
+}
+
+impl OutputFormat {
+    /// `explicit`, else by the output's extension (`.tum`), else CSV.
+    pub fn resolve(explicit: Option<OutputFormat>, out: Option<&std::path::Path>) -> Self {
+        explicit.unwrap_or_else(|| {
+            match out
+                .and_then(|p| p.extension())
+                .map(|e| e.to_string_lossy().to_lowercase())
+            {
+                Some(e) if e == "tum" => OutputFormat::Tum,
+                _ => OutputFormat::Csv,
+            }
+        })
+    }
+}
+
+/// One trajectory row: time, position, heading (azimuth, rad) and, from the filter, spread.
+pub struct Row6 {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub std: Option<[f64; 2]>,
+}
+
+/// The trajectory as text in `format`.
+pub fn trajectory_text(rows: &[Row6], format: OutputFormat) -> String {
+    let mut text = String::new();
+    match format {
+        OutputFormat::Csv => {
+            let with_std = rows.first().is_some_and(|r| r.std.is_some());
+            text.push_str(if with_std {
+                "t,x,y,heading,std_x,std_y\n"
+            } else {
+                "t,x,y,heading\n"
+            });
+            for r in rows {
+                text.push_str(&format!(
+                    "{:.3},{:.3},{:.3},{:.2}",
+                    r.t,
+                    r.x,
+                    r.y,
+                    r.heading.to_degrees()
+                ));
+                if let Some([sx, sy]) = r.std {
+                    text.push_str(&format!(",{sx:.3},{sy:.3}"));
+                }
+                text.push('\n');
+            }
+        }
+        OutputFormat::Tum => {
+            text.push_str("# t x y z qx qy qz qw (pdr; map metres, x east, y north)\n");
+            for r in rows {
+                // Yaw from the x axis, counter-clockwise; the azimuth is from north, clockwise.
+                let yaw = std::f64::consts::FRAC_PI_2 - r.heading;
+                let (s, c) = (yaw / 2.0).sin_cos();
+                text.push_str(&format!(
+                    "{:.6} {:.4} {:.4} 0 0 0 {:.9} {:.9}\n",
+                    r.t, r.x, r.y, s, c
+                ));
+            }
+        }
+    }
+    text
 }
 
 #[derive(clap::Args)]
@@ -151,9 +268,12 @@ pub struct Args {
     pub format: crate::InputFormat,
     #[command(flatten)]
     pub opts: TrackOpts,
-    /// Write the trajectory CSV here (default: standard output).
+    /// Write the trajectory here (default: standard output); `.tum` writes TUM.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// The trajectory's format, whatever the extension of -o (--format names the input's).
+    #[arg(long, value_name = "csv|tum")]
+    pub output_format: Option<OutputFormat>,
     /// Draw the trajectories (filter, SHS) and the ground-truth waypoints on the floor plan
     /// to SVG (needs --map).
     #[arg(long, value_name = "FILE.svg", requires = "map")]
@@ -167,32 +287,49 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let o = a.opts.options()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
-    let (start, t0) = a.opts.start(&rec)?;
+    let (start, shs_start, t0) = a.opts.start(&rec)?;
+    let (events, extra_landmarks) = a.opts.events()?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
-    let shs = sh.dead_reckon(start, t0);
-    let mut text = String::new();
-    match &a.opts.map {
-        None => {
-            text.push_str("t,x,y,heading\n");
-            for p in &shs {
-                text.push_str(&format!(
-                    "{:.3},{:.3},{:.3},{:.2}\n",
-                    p.t,
-                    p.x,
-                    p.y,
-                    p.heading.to_degrees()
-                ));
-            }
-        }
+    let shs = sh.dead_reckon(shs_start, t0);
+    let rows: Vec<Row6> = match &a.opts.map {
+        None => shs
+            .iter()
+            .map(|p| Row6 {
+                t: p.t,
+                x: p.x,
+                y: p.y,
+                heading: p.heading,
+                std: None,
+            })
+            .collect(),
         Some(spec) => {
             let map = pipeline::map_for(&rec, spec)?;
-            let run = sh.filter(
+            let landmarks: Vec<_> = map
+                .landmarks
+                .iter()
+                .chain(&extra_landmarks)
+                .cloned()
+                .collect();
+            let pf = a.opts.pf(pdr::filter::Smoothing::Off)?;
+            let run = sh.filter(&pipeline::FilterInput {
                 start,
                 t0,
-                &map.grid,
-                &a.opts.pf(pdr::filter::Smoothing::Off)?,
-            )?;
+                grid: &map.grid,
+                landmarks: &landmarks,
+                events: &events,
+                pf: &pf,
+            })?;
             note_walls(&run);
+            if a.opts.events.is_some() {
+                eprintln!(
+                    "events: {} of {} reweighted the particles",
+                    run.events_used,
+                    events.len()
+                );
+                for why in &run.events_ignored {
+                    eprintln!("  ignored: {why}");
+                }
+            }
             let track = run.best();
             if let Some(out) = &a.plot {
                 let pf: Vec<_> = track.iter().map(|p| p.track_point()).collect();
@@ -205,20 +342,20 @@ fn go(a: Args) -> pdr::Result<()> {
                 )?;
                 eprintln!("plot written to {}", out.display());
             }
-            text.push_str("t,x,y,heading,std_x,std_y\n");
-            for p in track {
-                text.push_str(&format!(
-                    "{:.3},{:.3},{:.3},{:.2},{:.3},{:.3}\n",
-                    p.t,
-                    p.x,
-                    p.y,
-                    p.heading.to_degrees(),
-                    p.std_x,
-                    p.std_y
-                ));
-            }
+            track
+                .iter()
+                .map(|p| Row6 {
+                    t: p.t,
+                    x: p.x,
+                    y: p.y,
+                    heading: p.heading,
+                    std: Some([p.std_x, p.std_y]),
+                })
+                .collect()
         }
-    }
+    };
+    let format = OutputFormat::resolve(a.output_format, a.output.as_deref());
+    let text = trajectory_text(&rows, format);
     match &a.output {
         Some(p) => crate::attitude::write_file(p, &text)?,
         None => print!("{text}"),
@@ -289,6 +426,17 @@ pub fn eval(a: EvalArgs) -> u8 {
         }
     };
     let paths = crate::common::expand(&a.paths);
+    if a.opts.events.is_some() && paths.len() != 1 {
+        eprintln!("--events belongs to one recording: give exactly one with it");
+        return 2;
+    }
+    let (events, extra_landmarks) = match a.opts.events() {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("{e}");
+            return 2;
+        }
+    };
     let maps = pipeline::MapCache::default();
     // The filter settings file is read once, not per recording.
     let pf = match a
@@ -315,15 +463,28 @@ pub fn eval(a: EvalArgs) -> u8 {
                     "needs at least two waypoints to evaluate",
                 ));
             }
-            let (start, t0) = a.opts.start(&rec)?;
+            let (start, shs_start, t0) = a.opts.start(&rec)?;
             // Steps, attitude and headings once; the SHS and the filter both use them.
             let sh = pipeline::steps_and_headings(&rec, &o)?;
-            let mut errors = vec![waypoint_errors(&sh.dead_reckon(start, t0), &wps)];
+            let mut errors = vec![waypoint_errors(&sh.dead_reckon(shs_start, t0), &wps)];
             let (mut recoveries, mut wall_passes) = (0, 0);
             let (mut offset_deg, mut scale) = (None, None);
             if let (Some(spec), Some(pf)) = (&a.opts.map, &pf) {
                 let map = maps.get(&rec, spec)?;
-                let run = sh.filter(start, t0, &map.grid, pf)?;
+                let landmarks: Vec<_> = map
+                    .landmarks
+                    .iter()
+                    .chain(&extra_landmarks)
+                    .cloned()
+                    .collect();
+                let run = sh.filter(&pipeline::FilterInput {
+                    start,
+                    t0,
+                    grid: &map.grid,
+                    landmarks: &landmarks,
+                    events: &events,
+                    pf,
+                })?;
                 let score = |t: &[pipeline::FilterPoint]| {
                     let pts: Vec<_> = t.iter().map(|p| p.track_point()).collect();
                     waypoint_errors(&pts, &wps)
