@@ -80,6 +80,8 @@ fn track_csv_and_start_errors() {
 #[test]
 fn particle_filter_on_the_floor_plans() {
     let site = data().join("ilc/site1");
+    let dir = tempfile::tempdir().unwrap();
+    let cdf = dir.path().join("cdf.svg");
     let r = pdr(&[
         "eval",
         "track",
@@ -87,13 +89,20 @@ fn particle_filter_on_the_floor_plans() {
         "--map",
         "auto",
         "--json",
+        "--plot-cdf",
+        cdf.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    let svg = std::fs::read_to_string(&cdf).unwrap();
+    assert!(
+        svg.contains("<svg") && svg.contains("PF: median"),
+        "CDF plot"
+    );
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let pf = &v["pooled"]["filter"]["all"];
     let shs = &v["pooled"]["shs"]["all"];
     let sm = &v["pooled"]["smoothed"]["all"];
-    // Measured (seed 1): mean 2.90, median 2.04, p75 3.63 m; smoothed 2.81, 2.00, 3.62
+    // Measured (seed 1): mean 2.89, median 2.08, p75 3.61 m; smoothed 2.92, 2.09, 3.82
     // (SHS 4.86, 3.76, 6.52).
     assert!(f(&pf["p75"]) <= 5.0, "{pf}");
     assert!(f(&sm["p75"]) <= 5.0, "{sm}");

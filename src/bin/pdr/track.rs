@@ -397,6 +397,9 @@ pub struct EvalArgs {
     /// Print JSON instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// Draw the pooled error CDF of each method (SHS, filter, smoothed) to SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot_cdf: Option<PathBuf>,
 }
 
 #[derive(serde::Serialize)]
@@ -568,6 +571,32 @@ pub fn eval(a: EvalArgs) -> u8 {
             )
         })
         .collect();
+    if let Some(out) = &a.plot_cdf {
+        let curves: Vec<(&str, Vec<f64>)> = METHODS
+            .iter()
+            .take(methods)
+            .enumerate()
+            .map(|(m, (_, name))| {
+                let e = rows
+                    .iter()
+                    .flat_map(|r| r.errors.get(m).into_iter().flatten().map(|e| e.error_m))
+                    .collect();
+                (*name, e)
+            })
+            .collect();
+        let title = format!(
+            "position error CDF, {} recording(s), {} waypoints",
+            rows.len(),
+            groups.first().map(|g| g.1[0].n).unwrap_or(0)
+        );
+        match pdr::report::plot_error_cdf(out, &title, &curves) {
+            Ok(()) => eprintln!("plot written to {}", out.display()),
+            Err(e) => {
+                eprintln!("{e}");
+                return 2;
+            }
+        }
+    }
     let recoveries: usize = rows.iter().map(|r| r.recoveries).sum();
     let wall_passes: usize = rows.iter().map(|r| r.wall_passes).sum();
     if a.json {
