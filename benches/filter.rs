@@ -33,8 +33,10 @@ fn filter(c: &mut Criterion) {
     g.throughput(Throughput::Elements((particles * steps.len()) as u64));
     g.bench_function("f1_5000", |b| {
         b.iter(|| {
+            // A fixed count: the throughput is per particle-step.
             let s = PfSettings {
                 particles,
+                adaptive: false,
                 ..Default::default()
             };
             let mut pf = ParticleFilter::new(s, start, &map.grid).unwrap();

@@ -166,6 +166,7 @@ impl StepsAndHeadings {
             std_x: e.std_x,
             std_y: e.std_y,
         };
+        let mut particle_steps = 0usize;
         let mut events = input.events.iter().peekable();
         let (mut used, mut ignored) = (0, Vec::new());
         let mut apply = |f: &mut crate::filter::ParticleFilter, e: &Event| {
@@ -194,6 +195,7 @@ impl StepsAndHeadings {
                 apply(&mut f, e);
             }
             let e = f.step(l, heading, grid);
+            particle_steps += f.particles().len();
             let n = f.particles().len().max(1) as f64;
             let offset = f.particles().iter().map(|p| p.offset).sum::<f64>() / n;
             out.push(point(s.t.max(t0), heading + offset, &e));
@@ -212,6 +214,7 @@ impl StepsAndHeadings {
                 .collect()
         });
         let (offset_deg, scale) = f.unknowns();
+        let mean_particles = particle_steps as f64 / (out.len() - 1).max(1) as f64;
         Ok(FilterRun {
             track: out,
             smoothed,
@@ -221,6 +224,7 @@ impl StepsAndHeadings {
             scale,
             events_used: used,
             events_ignored: ignored,
+            mean_particles,
         })
     }
 }
@@ -254,6 +258,8 @@ pub struct FilterRun {
     /// Landmark events that reweighted the cloud, and those that did not (with why).
     pub events_used: usize,
     pub events_ignored: Vec<String>,
+    /// Particles per step, on average (less than the maximum with KLD-sampling).
+    pub mean_particles: f64,
 }
 
 impl FilterRun {
@@ -303,9 +309,11 @@ impl FilterPoint {
 }
 
 /// Where the map of a recording is: `spec`, or with `auto` the ILC floor folder the trace
-/// sits in (`<floor>/path_data_files/<trace>`).
+/// sits in (`<floor>/path_data_files/<trace>`), with `auto:geojson` that floor's vector
+/// plan.
 pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::PathBuf> {
-    if spec.as_os_str() == "auto" {
+    let vector = spec.as_os_str() == "auto:geojson";
+    if spec.as_os_str() == "auto" || vector {
         let floor = rec
             .source
             .parent()
@@ -317,7 +325,11 @@ pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::Pa
                     "--map auto needs an ILC trace inside <floor>/path_data_files/ next to floor_info.json; give --map SPEC",
                 )
             })?;
-        return Ok(floor.to_path_buf());
+        return Ok(if vector {
+            floor.join("geojson_map.json")
+        } else {
+            floor.to_path_buf()
+        });
     }
     Ok(spec.to_path_buf())
 }

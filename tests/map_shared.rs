@@ -63,4 +63,66 @@ fn map_spec_files_and_their_errors() {
     let r = pdr(&["map", dir.path().to_str().unwrap()]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("floor_info.json"), "{}", r.stderr);
+    // A vector spec: the GeoJSON plan at 0.5 m cells, shops ignored.
+    let gj = data().join("ilc/site1/F1/geojson_map.json");
+    std::fs::write(
+        &spec,
+        format!(
+            "geojson = \"{}\"\n[vector]\ncell_m = 0.5\nshops = \"ignore\"\n",
+            gj.display()
+        ),
+    )
+    .unwrap();
+    let r = pdr(&["map", spec.to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert!((f(&v["cell_x_m"]) - 0.5).abs() < 1e-12);
+    // Shops ignored: most of the outline is walkable.
+    assert!(f(&v["free_fraction"]) > 0.5, "{v}");
+    std::fs::write(&spec, "name = \"nothing\"\n").unwrap();
+    let r = pdr(&["map", spec.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("geojson"), "{}", r.stderr);
+}
+
+/// The GeoJSON plans, rasterised at 0.2 m: the same frame as the images (size within a cell
+/// of floor_info.json, waypoints on walkable cells), and the filter tracks on them.
+#[test]
+fn ilc_vector_plans_match_the_images_and_track() {
+    for floor in ["B1", "F1", "F2", "F3", "F4"] {
+        let dir = data().join("ilc/site1").join(floor);
+        let r = pdr(&[
+            "map",
+            dir.join("geojson_map.json").to_str().unwrap(),
+            "--json",
+            "--waypoints",
+            dir.join("path_data_files").to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{floor}: {}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        let info: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("floor_info.json")).unwrap())
+                .unwrap();
+        assert!((f(&v["width_m"]) - f(&info["map_info"]["width"])).abs() < 0.25);
+        assert!((f(&v["height_m"]) - f(&info["map_info"]["height"])).abs() < 0.25);
+        // Measured: 97.4–100 % (every shop polygon is an obstacle, booths included).
+        let share = f(&v["waypoints_on_free_cells"]) / f(&v["waypoints"]);
+        assert!(share > 0.96, "{floor}: {share}");
+    }
+    let r = pdr(&[
+        "eval",
+        "track",
+        data().join("ilc/site1/F2").to_str().unwrap(),
+        "--map",
+        "auto:geojson",
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let (pf, shs) = (&v["pooled"]["filter"]["all"], &v["pooled"]["shs"]["all"]);
+    // Measured (seed 1): filter 2.45 m, SHS 5.00 m.
+    assert!(
+        f(&pf["mean"]) < 0.75 * f(&shs["mean"]),
+        "filter {pf} vs SHS {shs}"
+    );
 }

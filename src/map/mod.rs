@@ -5,6 +5,7 @@
 pub mod grid;
 pub mod landmarks;
 pub mod spec;
+pub mod vector;
 
 pub use grid::{Cell, ColourRules, Grid};
 pub use landmarks::Landmark;

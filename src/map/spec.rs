@@ -1,5 +1,6 @@
 //! The map spec: a TOML file naming the floor-plan image, its size in metres and the colour
-//! rules, or an ILC floor folder (`floor_image.png` + `floor_info.json`) given directly.
+//! rules (or a GeoJSON vector plan and how to rasterise it), or an ILC floor folder
+//! (`floor_image.png` + `floor_info.json`) or a GeoJSON file given directly.
 //!
 //! ```toml
 //! name = "mall B1"
@@ -24,8 +25,14 @@ use crate::error::{Error, Result};
 pub struct MapSpec {
     #[serde(default)]
     pub name: Option<String>,
-    /// The floor-plan image (PNG), relative to the spec file.
-    pub image: PathBuf,
+    /// The floor-plan image (PNG), relative to the spec file; or give `geojson`.
+    #[serde(default)]
+    pub image: Option<PathBuf>,
+    /// A vector plan (GeoJSON polygons), relative to the spec file, rasterised by `[vector]`.
+    #[serde(default)]
+    pub geojson: Option<PathBuf>,
+    #[serde(default)]
+    pub vector: super::vector::VectorRules,
     #[serde(default)]
     pub width_m: Option<f64>,
     #[serde(default)]
@@ -53,9 +60,55 @@ pub fn load(path: &Path) -> Result<FloorMap> {
     if path.is_dir() {
         return load_ilc_floor(path);
     }
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let name_of = |p: &Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    if ext == "json" || ext == "geojson" {
+        // A GeoJSON plan given directly: ILC conventions (lon/lat, shops are obstacles).
+        let grid = super::vector::load_geojson(path, &Default::default())?;
+        return Ok(FloorMap {
+            name: name_of(path),
+            source: path.to_path_buf(),
+            grid,
+            landmarks: Vec::new(),
+        });
+    }
     let spec: MapSpec = crate::config::load_toml(path, "map spec")?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let image = base.join(&spec.image);
+    let landmarks = match &spec.landmarks {
+        Some(l) => super::landmarks::load(&base.join(l))?,
+        None => Vec::new(),
+    };
+    let image = match (&spec.image, &spec.geojson) {
+        (Some(i), None) => base.join(i),
+        (None, Some(g)) => {
+            let grid = super::vector::load_geojson(&base.join(g), &spec.vector)?;
+            return Ok(FloorMap {
+                name: spec.name.clone().unwrap_or_else(|| name_of(path)),
+                source: path.to_path_buf(),
+                grid,
+                landmarks,
+            });
+        }
+        (None, None) => {
+            return Err(Error::invalid(
+                path,
+                "the map spec needs image = \"plan.png\" (with its scale) or geojson = \"plan.json\"",
+            ));
+        }
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                path,
+                "give either image or geojson in a map spec, not both",
+            ));
+        }
+    };
     let (w_px, h_px) = image::image_dimensions(&image)
         .map_err(|e| Error::invalid(&image, format!("cannot read the floor image: {e}")))?;
     let (width, height) = match (spec.width_m, spec.height_m, spec.meters_per_pixel) {
@@ -77,10 +130,6 @@ pub fn load(path: &Path) -> Result<FloorMap> {
         }
     };
     let grid = Grid::from_image(&image, width, height, &spec.rules)?;
-    let landmarks = match &spec.landmarks {
-        Some(l) => super::landmarks::load(&base.join(l))?,
-        None => Vec::new(),
-    };
     Ok(FloorMap {
         landmarks,
         name: spec.name.unwrap_or_else(|| {

@@ -413,6 +413,7 @@ struct Row {
     /// The filter's heading offset (degrees) and step-length scale at the end: mean, sd.
     offset_deg: Option<[f64; 2]>,
     scale: Option<[f64; 2]>,
+    mean_particles: Option<f64>,
     #[serde(skip)]
     errors: Vec<Vec<WaypointError>>,
 }
@@ -471,7 +472,7 @@ pub fn eval(a: EvalArgs) -> u8 {
             let sh = pipeline::steps_and_headings(&rec, &o)?;
             let mut errors = vec![waypoint_errors(&sh.dead_reckon(shs_start, t0), &wps)];
             let (mut recoveries, mut wall_passes) = (0, 0);
-            let (mut offset_deg, mut scale) = (None, None);
+            let (mut offset_deg, mut scale, mut mean_particles) = (None, None, None);
             if let (Some(spec), Some(pf)) = (&a.opts.map, &pf) {
                 let map = maps.get(&rec, spec)?;
                 let landmarks: Vec<_> = map
@@ -500,6 +501,7 @@ pub fn eval(a: EvalArgs) -> u8 {
                 wall_passes = run.wall_passes;
                 offset_deg = Some(run.offset_deg);
                 scale = Some(run.scale);
+                mean_particles = Some(run.mean_particles);
             }
             let stats = errors
                 .iter()
@@ -519,6 +521,7 @@ pub fn eval(a: EvalArgs) -> u8 {
                 wall_passes,
                 offset_deg,
                 scale,
+                mean_particles,
                 errors,
             })
         })
