@@ -379,6 +379,7 @@ impl ParticleFilter {
         let sc_walk = 3f64.sqrt() * self.s.scale_walk;
         let (sh, ch) = heading.sin_cos();
         let (rx, ry) = (self.last.x, self.last.y);
+        let walls = grid.collider();
         let mut m = Moments::default();
         for p in &mut self.particles {
             // Never backwards: a negative draw would let particles dodge walls by stepping
@@ -393,7 +394,7 @@ impl ParticleFilter {
             let (nx, ny) = (p.x + l * sin_th, p.y + l * cos_th);
             // A killed particle keeps its weight negated, in case the whole cloud must be
             // let through (below); it counts as zero everywhere else.
-            if p.w > 0.0 && grid.blocked(p.x, p.y, nx, ny) {
+            if p.w > 0.0 && walls.blocked(p.x, p.y, nx, ny) {
                 p.w = -p.w;
             }
             p.x = nx;
@@ -675,8 +676,11 @@ impl Moments {
 fn small_sin_cos(a: f64) -> (f64, f64) {
     if a.abs() < 0.6 {
         let a2 = a * a;
-        let s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0)));
-        let c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+        // Multiplications by reciprocals: a division by 6.0 stays a division in the binary.
+        const S: [f64; 3] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0];
+        const C: [f64; 4] = [0.5, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0];
+        let s = a * (1.0 - a2 * S[0] * (1.0 - a2 * S[1] * (1.0 - a2 * S[2])));
+        let c = 1.0 - a2 * C[0] * (1.0 - a2 * C[1] * (1.0 - a2 * C[2] * (1.0 - a2 * C[3])));
         (s, c)
     } else {
         a.sin_cos()

@@ -209,96 +209,23 @@ impl Grid {
 
     /// Does the straight segment from (x0, y0) to (x1, y1) touch a cell that is not free (or
     /// leave the grid)? Exact on the grid: every cell the segment passes through is visited
-    /// once (Amanatides & Woo 1987).
+    /// once (Amanatides & Woo 1987). For many tests in a row, take [`Grid::collider`] once.
     pub fn blocked(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
+        self.collider().blocked(x0, y0, x1, y1)
+    }
+
+    /// The collision test with everything it reads resolved once (the hot loop's view).
+    pub fn collider(&self) -> Collider<'_> {
         let a = self.accel();
-        let fx0 = (x0 - self.origin[0]) * a.inv[0];
-        let fy0 = (y0 - self.origin[1]) * a.inv[1];
-        let fx1 = (x1 - self.origin[0]) * a.inv[0];
-        let fy1 = (y1 - self.origin[1]) * a.inv[1];
-        // Also false for NaN; a start left of or below the grid is outside it.
-        if !(fx0 >= 0.0 && fy0 >= 0.0 && fx1.is_finite() && fy1.is_finite()) {
-            return true;
+        Collider {
+            grid: self,
+            clearance: &a.cells,
+            inv: a.inv,
+            origin: self.origin,
+            cols: self.cols as i64,
+            rows: self.rows as i64,
         }
-        let dx = fx1 - fx0;
-        let dy = fy1 - fy0;
-        // Truncation is floor here (fx0, fy0 ≥ 0), and much cheaper than a floor call.
-        let (c, r) = (fx0 as i64, fy0 as i64);
-        let (cols, rows) = (self.cols as i64, self.rows as i64);
-        if c >= cols || r >= rows {
-            return true;
-        }
-        // Every cell the segment touches is within max(⌈|dx|⌉, ⌈|dy|⌉) cells (chessboard) of
-        // the start cell; when the nearest wall is farther, nothing is hit.
-        let k = a.cells[(r * cols + c) as usize];
-        if k == 0 {
-            return true;
-        }
-        // ⌈m⌉ < k, tested as m < k − 1 (the same but at integers, where it is stricter).
-        if dx.abs().max(dy.abs()) < (k - 1) as f64 {
-            return false;
-        }
-        // Ending outside the grid crosses its edge.
-        if !(fx1 >= 0.0 && fy1 >= 0.0 && fx1 < cols as f64 && fy1 < rows as f64) {
-            return true;
-        }
-        self.walk(fx0, fy0, fx1, fy1)
     }
-
-    /// The cell walk of [`Grid::blocked`], in cell units, both ends inside the grid.
-    fn walk(&self, fx0: f64, fy0: f64, fx1: f64, fy1: f64) -> bool {
-        let (dx, dy) = (fx1 - fx0, fy1 - fy0);
-        let (mut c, mut r) = (fx0 as i64, fy0 as i64);
-        let (cols, rows) = (self.cols as i64, self.rows as i64);
-        let (ce, re) = (fx1 as i64, fy1 as i64);
-        let inside = |c: i64, r: i64| c >= 0 && r >= 0 && c < cols && r < rows;
-        let step_c: i64 = if dx > 0.0 { 1 } else { -1 };
-        let step_r: i64 = if dy > 0.0 { 1 } else { -1 };
-        // Parameter t in [0, 1] along the segment at the next vertical / horizontal line.
-        let t_delta_c = if dx != 0.0 {
-            (1.0 / dx).abs()
-        } else {
-            f64::INFINITY
-        };
-        let t_delta_r = if dy != 0.0 {
-            (1.0 / dy).abs()
-        } else {
-            f64::INFINITY
-        };
-        let mut t_max_c = if dx > 0.0 {
-            ((c + 1) as f64 - fx0) / dx
-        } else if dx < 0.0 {
-            (c as f64 - fx0) / dx
-        } else {
-            f64::INFINITY
-        };
-        let mut t_max_r = if dy > 0.0 {
-            ((r + 1) as f64 - fy0) / dy
-        } else if dy < 0.0 {
-            (r as f64 - fy0) / dy
-        } else {
-            f64::INFINITY
-        };
-        // Bounded: a segment crosses at most |Δc| + |Δr| + 1 cells.
-        let n = (ce - c).abs() + (re - r).abs() + 1;
-        for _ in 0..n {
-            if !inside(c, r) || self.cells[(r * cols + c) as usize] != Cell::Free {
-                return true;
-            }
-            if c == ce && r == re {
-                return false;
-            }
-            if t_max_c < t_max_r {
-                c += step_c;
-                t_max_c += t_delta_c;
-            } else {
-                r += step_r;
-                t_max_r += t_delta_r;
-            }
-        }
-        false
-    }
-
     /// Free cells' share of the grid.
     pub fn free_fraction(&self) -> f64 {
         self.cells.iter().filter(|&&c| c == Cell::Free).count() as f64
@@ -430,6 +357,104 @@ impl Grid {
     }
 }
 
+/// [`Grid::blocked`] with the grid's fields and clearance resolved (see [`Grid::collider`]).
+#[derive(Clone, Copy)]
+pub struct Collider<'a> {
+    grid: &'a Grid,
+    clearance: &'a [u8],
+    inv: [f64; 2],
+    origin: [f64; 2],
+    cols: i64,
+    rows: i64,
+}
+
+impl Collider<'_> {
+    /// See [`Grid::blocked`].
+    #[inline]
+    pub fn blocked(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
+        let fx0 = (x0 - self.origin[0]) * self.inv[0];
+        let fy0 = (y0 - self.origin[1]) * self.inv[1];
+        let fx1 = (x1 - self.origin[0]) * self.inv[0];
+        let fy1 = (y1 - self.origin[1]) * self.inv[1];
+        // Also true for NaN; a start left of or below the grid is outside it.
+        if !(fx0 >= 0.0 && fy0 >= 0.0) {
+            return true;
+        }
+        // Truncation is floor here (fx0, fy0 ≥ 0), and much cheaper than a floor call.
+        let (c, r) = (fx0 as i64, fy0 as i64);
+        let (cols, rows) = (self.cols, self.rows);
+        if c >= cols || r >= rows {
+            return true;
+        }
+        let k = self.clearance[(r * cols + c) as usize];
+        if k == 0 {
+            return true;
+        }
+        // Ending outside the grid (or at NaN) crosses its edge.
+        if !(fx1 >= 0.0 && fy1 >= 0.0 && fx1 < cols as f64 && fy1 < rows as f64) {
+            return true;
+        }
+        // The segment is monotone in x and y, so every cell it touches lies between the
+        // start and end cells: within their chessboard distance of the start cell. When
+        // the nearest wall is farther, nothing is hit.
+        let (ce, re) = (fx1 as i64, fy1 as i64);
+        if (ce - c).abs().max((re - r).abs()) < k as i64 {
+            return false;
+        }
+        self.walk(fx0, fy0, fx1, fy1)
+    }
+
+    /// The cell walk of [`Grid::blocked`], in cell units, both ends inside the grid.
+    #[inline(never)]
+    fn walk(&self, fx0: f64, fy0: f64, fx1: f64, fy1: f64) -> bool {
+        let (dx, dy) = (fx1 - fx0, fy1 - fy0);
+        let (mut c, mut r) = (fx0 as i64, fy0 as i64);
+        let cols = self.cols;
+        let (ce, re) = (fx1 as i64, fy1 as i64);
+        let step_c: i64 = if dx > 0.0 { 1 } else { -1 };
+        let step_r: i64 = if dy > 0.0 { 1 } else { -1 };
+        // Parameter t in [0, 1] along the segment at the next vertical / horizontal line
+        // (one division per axis).
+        let (ix, iy) = (1.0 / dx, 1.0 / dy);
+        let t_delta_c = ix.abs();
+        let t_delta_r = iy.abs();
+        let mut t_max_c = if dx > 0.0 {
+            ((c + 1) as f64 - fx0) * ix
+        } else if dx < 0.0 {
+            (c as f64 - fx0) * ix
+        } else {
+            f64::INFINITY
+        };
+        let mut t_max_r = if dy > 0.0 {
+            ((r + 1) as f64 - fy0) * iy
+        } else if dy < 0.0 {
+            (r as f64 - fy0) * iy
+        } else {
+            f64::INFINITY
+        };
+        // Bounded: a segment crosses at most |Δc| + |Δr| + 1 cells, all between the start
+        // and end cells (an axis that has reached its end cell no longer steps), so all
+        // inside the grid.
+        let n = (ce - c).abs() + (re - r).abs() + 1;
+        for _ in 0..n {
+            if self.grid.cells[(r * cols + c) as usize] != Cell::Free {
+                return true;
+            }
+            if c == ce && r == re {
+                return false;
+            }
+            if r == re || (c != ce && t_max_c < t_max_r) {
+                c += step_c;
+                t_max_c += t_delta_c;
+            } else {
+                r += step_r;
+                t_max_r += t_delta_r;
+            }
+        }
+        false
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -512,9 +537,10 @@ mod tests {
             }
             n += 1;
             let k = g.clearance()[fy0 as usize * 80 + fx0 as usize] as f64;
-            shortcuts += ((fx1 - fx0).abs().max((fy1 - fy0).abs()) < k - 1.0) as usize;
+            let reach = ((fx1.floor() - fx0.floor()).abs()).max((fy1.floor() - fy0.floor()).abs());
+            shortcuts += (reach < k) as usize;
             let expected = if (0.0..80.0).contains(&fx1) && (0.0..60.0).contains(&fy1) {
-                g.walk(fx0, fy0, fx1, fy1)
+                g.collider().walk(fx0, fy0, fx1, fy1)
             } else {
                 true
             };
