@@ -128,6 +128,7 @@ fn particle_filter_on_the_floor_plans() {
         "--seed",
         "7",
     ]);
+    let plots = dir.path().join("plots");
     let again2 = pdr(&[
         "eval",
         "track",
@@ -137,8 +138,13 @@ fn particle_filter_on_the_floor_plans() {
         "--json",
         "--seed",
         "7",
+        "--plot-dir",
+        plots.to_str().unwrap(),
     ]);
     assert_eq!(again.stdout, again2.stdout);
+    // One trajectory plot per recording.
+    let svgs = std::fs::read_dir(&plots).unwrap().count();
+    assert_eq!(svgs, 25);
 }
 
 /// Door events logged at every third waypoint of a real trace, with "doors" mapped at those

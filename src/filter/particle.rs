@@ -48,6 +48,8 @@ pub struct PfSettings {
     pub scale_walk: f64,
     /// Resample when N_eff falls below this fraction of N (thesis: 2/3).
     pub resample_below: f64,
+    /// The resampling scheme: systematic (thesis), stratified, multinomial or residual.
+    pub resampling: Resampling,
     pub seed: u64,
     /// The estimate: `mmse` (the weighted mean, thesis eq. 3-31) or `cluster` (the weighted
     /// mean of the dominant cluster: the particles within `cluster_radius_m` of the heaviest
@@ -70,6 +72,18 @@ pub struct PfSettings {
 pub enum EstimateKind {
     Mmse,
     Cluster,
+    /// The mode: the weighted mean of the particles in the heaviest 1 m cell. (The
+    /// heaviest particle alone is no mode: after resampling all weights are equal.)
+    Map,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Resampling {
+    Systematic,
+    Stratified,
+    Multinomial,
+    Residual,
 }
 
 impl Default for PfSettings {
@@ -94,6 +108,7 @@ impl Default for PfSettings {
             scale_sd: 0.08,
             scale_walk: 0.005,
             resample_below: 2.0 / 3.0,
+            resampling: Resampling::Systematic,
             seed: 1,
             estimate: EstimateKind::Mmse,
             cluster_radius_m: 3.0,
@@ -156,8 +171,9 @@ pub struct ParticleFilter {
     lineage: Option<Lineage>,
     smoothed: Vec<(usize, Estimate)>,
     steps: usize,
-    /// Scratch for KLD-sampling's bin keys.
+    /// Scratch for KLD-sampling's bin keys and resampling's pointers.
     bins: Vec<u64>,
+    pointers: Vec<f64>,
 }
 
 impl ParticleFilter {
@@ -223,6 +239,7 @@ impl ParticleFilter {
             smoothed: Vec::new(),
             steps: 0,
             bins: Vec::new(),
+            pointers: Vec::new(),
             last: Estimate {
                 x: start[0],
                 y: start[1],
@@ -539,9 +556,12 @@ impl ParticleFilter {
         let (mut x, mut y) = (rx + mx, ry + my);
         let vx = (m.xx / m.w - mx * mx).max(0.0);
         let vy = (m.yy / m.w - my * my).max(0.0);
-        if self.s.estimate == EstimateKind::Cluster
-            && let Some((cx, cy)) = self.dominant_cluster()
-        {
+        let mode = match self.s.estimate {
+            EstimateKind::Mmse => None,
+            EstimateKind::Cluster => self.dominant_cluster(2.0, self.s.cluster_radius_m),
+            EstimateKind::Map => self.dominant_cluster(1.0, 0.0),
+        };
+        if let Some((cx, cy)) = mode {
             x = cx;
             y = cy;
         }
@@ -554,19 +574,26 @@ impl ParticleFilter {
         }
     }
 
-    /// The weighted mean of the particles near the heaviest 2 m cell, refined once.
-    fn dominant_cluster(&self) -> Option<(f64, f64)> {
-        let mut cells: std::collections::HashMap<(i64, i64), f64> =
+    /// The weighted mean of the particles in the heaviest `cell` m square, then (radius >
+    /// 0) of those within `radius` of it, refined twice.
+    fn dominant_cluster(&self, cell: f64, radius: f64) -> Option<(f64, f64)> {
+        let mut cells: std::collections::HashMap<(i64, i64), (f64, f64, f64)> =
             std::collections::HashMap::new();
-        for p in &self.particles {
-            *cells
-                .entry(((p.x / 2.0).floor() as i64, (p.y / 2.0).floor() as i64))
-                .or_default() += p.w.max(0.0);
+        for p in self.particles.iter().filter(|p| p.w > 0.0) {
+            let e = cells
+                .entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64))
+                .or_default();
+            e.0 += p.w;
+            e.1 += p.w * p.x;
+            e.2 += p.w * p.y;
         }
-        let (&(ci, cj), _) = cells.iter().max_by(|a, b| a.1.total_cmp(b.1))?;
-        let (mut cx, mut cy) = (ci as f64 * 2.0 + 1.0, cj as f64 * 2.0 + 1.0);
-        let r2 = self.s.cluster_radius_m.powi(2);
+        let &(sw, sx, sy) = cells.values().max_by(|a, b| a.0.total_cmp(&b.0))?;
+        let (mut cx, mut cy) = (sx / sw, sy / sw);
+        let r2 = radius * radius;
         for _ in 0..2 {
+            if radius <= 0.0 {
+                break;
+            }
             let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
             for p in &self.particles {
                 if p.w > 0.0 && (p.x - cx).powi(2) + (p.y - cy).powi(2) <= r2 {
@@ -584,34 +611,96 @@ impl ParticleFilter {
         Some((cx, cy))
     }
 
-    /// Systematic resampling: one uniform offset, N evenly spaced pointers into the
-    /// cumulative weights (weights are normalised; the last index is clamped).
+    /// Resampling by `resampling` (systematic by default: one uniform offset, N evenly
+    /// spaced pointers into the cumulative weights; the last index is clamped) to the
+    /// KLD-sampling count when adaptive, else the same count.
     /// Weights need not be normalised: `total` is their sum (negative ones count as 0).
     fn resample(&mut self, total: f64) {
         let m = self.particles.len();
-        if m == 0 {
+        if m == 0 || total.is_nan() || total <= 0.0 {
             return;
         }
         let n = if self.s.adaptive { self.kld_count() } else { m };
+        // Pointers u_j into the cumulative weights, in increasing order (Douc, Cappé &
+        // Moulines 2005 compare the schemes).
         let step = total / n as f64;
-        let mut u = self.rng.random::<f64>() * step;
+        let mut pointers = std::mem::take(&mut self.pointers);
+        pointers.clear();
+        match self.s.resampling {
+            Resampling::Systematic => {
+                let u = self.rng.random::<f64>();
+                pointers.extend((0..n).map(|j| (j as f64 + u) * step));
+            }
+            Resampling::Stratified => {
+                for j in 0..n {
+                    pointers.push((j as f64 + self.rng.random::<f64>()) * step);
+                }
+            }
+            Resampling::Multinomial => self.sorted_uniforms(n, total, &mut pointers),
+            Resampling::Residual => {
+                // floor(n·w_i) copies of each particle, the rest multinomial on the
+                // remainders: placed as pointers at each particle's middle.
+                let mut cum = 0.0;
+                let mut rest = Vec::with_capacity(m);
+                for p in &self.particles {
+                    let w = p.w.max(0.0);
+                    let k = (w / step).floor();
+                    for _ in 0..k as usize {
+                        pointers.push(cum + 0.5 * w);
+                    }
+                    rest.push(w - k * step);
+                    cum += w;
+                }
+                let left = n.saturating_sub(pointers.len());
+                let rest_total: f64 = rest.iter().sum();
+                if left > 0 && rest_total > 0.0 {
+                    let mut u = Vec::with_capacity(left);
+                    self.sorted_uniforms(left, rest_total, &mut u);
+                    // Map each remainder pointer back onto the full cumulative weights.
+                    let (mut i, mut rc, mut c) = (0, rest[0], 0.0);
+                    for v in u {
+                        while v > rc && i + 1 < m {
+                            c += self.particles[i].w.max(0.0);
+                            i += 1;
+                            rc += rest[i];
+                        }
+                        pointers.push(c + 0.5 * self.particles[i].w.max(0.0));
+                    }
+                }
+                pointers.sort_by(f64::total_cmp);
+            }
+        }
         let mut cum = self.particles[0].w.max(0.0);
         let mut i = 0;
         self.scratch.clear();
         let old = std::mem::take(&mut self.origin);
-        for _ in 0..n {
+        let w = 1.0 / pointers.len().max(1) as f64;
+        for &u in &pointers {
             while u > cum && i + 1 < m {
                 i += 1;
                 cum += self.particles[i].w.max(0.0);
             }
             let mut p = self.particles[i];
-            p.w = 1.0 / n as f64;
+            p.w = w;
             self.scratch.push(p);
             // Ancestry composes: the copy descends from what particle i descended from.
             self.origin.push(old.get(i).copied().unwrap_or(i as u32));
-            u += step;
         }
+        self.pointers = pointers;
         std::mem::swap(&mut self.particles, &mut self.scratch);
+    }
+
+    /// `n` sorted uniforms on [0, total) in O(n), from normalised exponential spacings.
+    fn sorted_uniforms(&mut self, n: usize, total: f64, out: &mut Vec<f64>) {
+        let mut acc = 0.0;
+        for _ in 0..n {
+            acc += -(1.0 - self.rng.random::<f64>()).ln();
+            out.push(acc);
+        }
+        let end = acc - (1.0 - self.rng.random::<f64>()).ln();
+        for v in out.iter_mut() {
+            *v *= total / end;
+        }
     }
 
     /// The KLD-sampling particle count for the current cloud (Fox 2003, eq. 13): with k
@@ -796,6 +885,41 @@ mod tests {
         assert_eq!(pf.particles().len(), tight);
         let sum: f64 = pf.particles().iter().map(|p| p.w).sum();
         assert!((sum - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn every_resampling_scheme_keeps_counts_and_follows_the_weights() {
+        let g = Grid::new(50, 50, 1.0);
+        for scheme in [
+            Resampling::Systematic,
+            Resampling::Stratified,
+            Resampling::Multinomial,
+            Resampling::Residual,
+        ] {
+            let s = PfSettings {
+                particles: 1000,
+                adaptive: false,
+                resampling: scheme,
+                ..Default::default()
+            };
+            let mut pf = ParticleFilter::new(s, [25.0, 25.0], &g).unwrap();
+            // Weight 0.7 on particle 0, the rest spread evenly.
+            let n = pf.particles.len();
+            for (i, p) in pf.particles.iter_mut().enumerate() {
+                p.w = if i == 0 { 0.7 } else { 0.3 / (n - 1) as f64 };
+            }
+            let first = pf.particles[0];
+            pf.resample(1.0);
+            assert_eq!(pf.particles.len(), 1000, "{scheme:?}");
+            let copies = pf
+                .particles
+                .iter()
+                .filter(|p| **p == Particle { w: p.w, ..first })
+                .count();
+            assert!((600..800).contains(&copies), "{scheme:?}: {copies} copies");
+            let sum: f64 = pf.particles.iter().map(|p| p.w).sum();
+            assert!((sum - 1.0).abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -400,6 +400,10 @@ pub struct EvalArgs {
     /// Draw the pooled error CDF of each method (SHS, filter, smoothed) to SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot_cdf: Option<PathBuf>,
+    /// Draw each recording's trajectories (filter, SHS) and waypoints on its floor plan,
+    /// one SVG per recording in this folder (created if missing; needs --map).
+    #[arg(long, value_name = "DIR", requires = "map")]
+    pub plot_dir: Option<PathBuf>,
 }
 
 #[derive(serde::Serialize)]
@@ -441,6 +445,12 @@ pub fn eval(a: EvalArgs) -> u8 {
             return 2;
         }
     };
+    if let Some(dir) = &a.plot_dir
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        eprintln!("{}: {e}", dir.display());
+        return 2;
+    }
     let maps = pipeline::MapCache::default();
     // The filter settings file is read once, not per recording.
     let pf = match a
@@ -494,6 +504,16 @@ pub fn eval(a: EvalArgs) -> u8 {
                     waypoint_errors(&pts, &wps)
                 };
                 errors.push(score(&run.track));
+                if let Some(dir) = &a.plot_dir {
+                    let pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
+                    pdr::report::plot_trajectories(
+                        &dir.join(format!("{}.svg", rec.name)),
+                        &map,
+                        &sh.dead_reckon(shs_start, t0),
+                        &pts,
+                        &wps,
+                    )?;
+                }
                 if let Some(sm) = &run.smoothed {
                     errors.push(score(sm));
                 }
