@@ -27,6 +27,7 @@ pub mod map;
 pub mod pipeline;
 pub mod recording;
 pub mod signal;
+pub mod sim;
 pub mod summary;
 
 pub use error::{Error, Result};

@@ -93,7 +93,7 @@ impl Default for PfSettings {
             // On ILC site1 KLD-sampling with these bins keeps 1350 particles per step on
             // average (of 2000) at the same accuracy (mean 2.88 vs 2.89 m, seed 1).
             adaptive: true,
-            min_particles: 300,
+            min_particles: 600,
             kld_epsilon: 0.05,
             kld_bin_m: 1.0,
             kld_bin_deg: 10.0,
@@ -512,7 +512,10 @@ impl ParticleFilter {
             p.w /= m.w;
         }
         if m.w * m.w / m.w2 < self.s.resample_below * n {
-            self.resample(1.0);
+            // Not down to the KLD count: a landmark concentrates the cloud, and the steps
+            // after it need the diversity (on simulated door walks KLD here doubled the
+            // error of some walks).
+            self.resample_to(1.0, self.particles.len().max(self.s.particles));
         }
         true
     }
@@ -616,11 +619,20 @@ impl ParticleFilter {
     /// KLD-sampling count when adaptive, else the same count.
     /// Weights need not be normalised: `total` is their sum (negative ones count as 0).
     fn resample(&mut self, total: f64) {
+        let n = if self.s.adaptive {
+            self.kld_count()
+        } else {
+            self.particles.len()
+        };
+        self.resample_to(total, n);
+    }
+
+    /// Resampling to `n` particles.
+    fn resample_to(&mut self, total: f64, n: usize) {
         let m = self.particles.len();
-        if m == 0 || total.is_nan() || total <= 0.0 {
+        if m == 0 || n == 0 || total.is_nan() || total <= 0.0 {
             return;
         }
-        let n = if self.s.adaptive { self.kld_count() } else { m };
         // Pointers u_j into the cumulative weights, in increasing order (Douc, Cappé &
         // Moulines 2005 compare the schemes).
         let step = total / n as f64;
@@ -879,7 +891,7 @@ mod tests {
         // The whole 100 m × 100 m map: as many as allowed.
         let mut wide = ParticleFilter::start(s, &Start::Anywhere, 0.0, &g).unwrap();
         assert_eq!(wide.kld_count(), 5000);
-        assert!((300..2500).contains(&tight), "tight cloud: {tight}");
+        assert!((600..2500).contains(&tight), "tight cloud: {tight}");
         // Resampling adopts the count; weights stay normalised.
         pf.resample(1.0);
         assert_eq!(pf.particles().len(), tight);

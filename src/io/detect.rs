@@ -1,7 +1,7 @@
 //! `--format auto`: tell the format from the folder's files or the file's first bytes.
 //!
 //! - a folder with `accelerometer.csv` + `stepcounter.csv` → `oxford`;
-//!   with Senslogs `*.txt` files → `senslogs`;
+//!   with Senslogs `*.txt` files → `senslogs`; with `phone.csv` → `folder`;
 //! - a file inside such a folder → that folder's format (the whole folder is read);
 //! - a JSON object with `linear_acceleration` → `sle`;
 //! - lines `<unix ms>\tTYPE_...` or a `#\tstartTime` header → `ilc`;
@@ -23,10 +23,13 @@ pub fn detect(path: &Path) -> Result<Format> {
         if senslogs::looks_like(path) {
             return Ok(Format::Senslogs);
         }
+        if super::folder::looks_like(path) {
+            return Ok(Format::Folder);
+        }
         return Err(Error::invalid(
             path,
             "cannot tell the format of this folder (expected an oxford folder with accelerometer.csv, \
-             or a senslogs folder with accelerometer.txt); name it with --format",
+             a senslogs folder with accelerometer.txt, or a pdr folder with phone.csv); name it with --format",
         ));
     }
     let fname = path

@@ -11,9 +11,11 @@
 //! | `senslogs` | folder of Inria Senslogs `*.txt` | accelerometer, gyroscope (+uncalibrated), magnetometer (+uncalibrated), rotation vector, linear acceleration, pressure | reference orientation and position (`groundtruth.csv`) |
 //! | `ilc` | Indoor Location Competition 2.0 trace | accelerometer, gyroscope, magnetometer (+uncalibrated), rotation vector | waypoints |
 //! | `csv` | pdr's generic CSV with a header | whatever columns it names | — |
+//! | `folder` | pdr's recording folder (`pdr simulate`): `phone.csv`, `watch.csv` | per device, as in `csv` | steps, positions (as waypoints), events |
 
 pub mod csv;
 pub mod detect;
+pub mod folder;
 pub mod ilc;
 pub mod oxford;
 pub mod senslogs;
@@ -38,15 +40,17 @@ pub enum Format {
     Senslogs,
     Ilc,
     Csv,
+    Folder,
 }
 
 impl Format {
-    pub const ALL: [Format; 5] = [
+    pub const ALL: [Format; 6] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
         Format::Ilc,
         Format::Csv,
+        Format::Folder,
     ];
 
     pub fn name(self) -> &'static str {
@@ -56,6 +60,7 @@ impl Format {
             Format::Senslogs => "senslogs",
             Format::Ilc => "ilc",
             Format::Csv => "csv",
+            Format::Folder => "folder",
         }
     }
 }
@@ -106,6 +111,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Format::Senslogs => senslogs::read(path),
         Format::Ilc => ilc::read(path),
         Format::Csv => csv::read(path),
+        Format::Folder => folder::read(path),
     }
 }
 
@@ -122,9 +128,9 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
         Format::Sle => sle::parse(name, &data),
         Format::Ilc => ilc::parse(name, &data),
         Format::Csv => csv::parse(name, &data),
-        Format::Senslogs => Err(Error::invalid(
+        Format::Senslogs | Format::Folder => Err(Error::invalid(
             name,
-            "senslogs recordings are folders; read them from disk",
+            "this format is a folder; read it from disk",
         )),
     }
 }

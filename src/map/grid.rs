@@ -226,6 +226,18 @@ impl Grid {
             rows: self.rows as i64,
         }
     }
+    /// A lower bound on the distance (m) from the point to the nearest cell that is not
+    /// free (chessboard clearance of its cell, in cells, times the smaller cell side; 0
+    /// outside the grid or on a blocked cell). Capped at 255 cells.
+    pub fn clearance_m(&self, x: f64, y: f64) -> f64 {
+        let (c, r) = self.cell_of(x, y);
+        if c < 0 || r < 0 || c as usize >= self.cols || r as usize >= self.rows {
+            return 0.0;
+        }
+        let k = self.accel().cells[r as usize * self.cols + c as usize];
+        (k as f64 - 1.0).max(0.0) * self.cell_x.min(self.cell_y)
+    }
+
     /// Free cells' share of the grid.
     pub fn free_fraction(&self) -> f64 {
         self.cells.iter().filter(|&&c| c == Cell::Free).count() as f64

@@ -9,4 +9,4 @@ pub mod vector;
 
 pub use grid::{Cell, ColourRules, Grid};
 pub use landmarks::Landmark;
-pub use spec::{FloorMap, MapSpec, load};
+pub use spec::{FloorMap, MapSpec, load, save};

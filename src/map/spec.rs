@@ -182,3 +182,38 @@ pub fn load_ilc_floor(dir: &Path) -> Result<FloorMap> {
         landmarks,
     })
 }
+
+/// Writes a map as `<stem>.png` (free cells opaque white, obstacles the ILC shop fill,
+/// outside transparent), `<stem>_landmarks.csv` and the spec `<stem>.toml` in `dir`, so that
+/// `--map dir/<stem>.toml` reads it back cell for cell.
+pub fn save(map: &FloorMap, dir: &Path, stem: &str) -> Result<PathBuf> {
+    let g = &map.grid;
+    let mut img = image::RgbaImage::new(g.cols as u32, g.rows as u32);
+    for r in 0..g.rows {
+        for c in 0..g.cols {
+            let px = match g.get(c, r) {
+                super::Cell::Free => [255, 255, 255, 255],
+                super::Cell::Obstacle => [195, 235, 245, 255],
+                super::Cell::Outside => [0, 0, 0, 0],
+            };
+            img.put_pixel(c as u32, (g.rows - 1 - r) as u32, image::Rgba(px));
+        }
+    }
+    let png = dir.join(format!("{stem}.png"));
+    img.save(&png)
+        .map_err(|e| Error::invalid(&png, format!("cannot write the image: {e}")))?;
+    let mut lm = String::from("x,y,type\n");
+    for l in &map.landmarks {
+        lm.push_str(&format!("{:.3},{:.3},{}\n", l.x, l.y, l.kind));
+    }
+    let lm_path = dir.join(format!("{stem}_landmarks.csv"));
+    std::fs::write(&lm_path, lm).map_err(|e| Error::io(&lm_path, e))?;
+    let (w, h) = g.size_m();
+    let spec = format!(
+        "name = {:?}\nimage = \"{stem}.png\"\nwidth_m = {w}\nheight_m = {h}\nlandmarks = \"{stem}_landmarks.csv\"\n",
+        map.name
+    );
+    let path = dir.join(format!("{stem}.toml"));
+    std::fs::write(&path, spec).map_err(|e| Error::io(&path, e))?;
+    Ok(path)
+}

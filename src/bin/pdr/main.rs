@@ -12,6 +12,7 @@ mod eval_attitude;
 mod fit_steps;
 mod info;
 mod map;
+mod simulate;
 mod steps;
 mod track;
 
@@ -55,6 +56,8 @@ enum Command {
     Track(track::Args),
     /// Load a floor plan (map spec or ILC floor folder), check it, draw what pdr understood.
     Map(map::Args),
+    /// Simulate a walk (phone in front, watch on the wrist) with exact ground truth.
+    Simulate(simulate::Args),
     /// Evaluate against ground truth: steps, distance, attitude, headings, track.
     #[command(subcommand)]
     Eval(eval::EvalCommand),
@@ -77,6 +80,7 @@ fn main() -> ExitCode {
         Command::Attitude(a) => attitude::run(a),
         Command::Calibrate(a) => calibrate::run(a),
         Command::Map(a) => map::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Track(a) => track::run(a),
         Command::Eval(c) => eval::run(c),
     };

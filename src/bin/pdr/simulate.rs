@@ -1,0 +1,89 @@
+//! `pdr simulate [--map SPEC] [--route x,y;x,y;...] [--minutes M] [--seed S] -o OUT`.
+
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  pdr simulate -o walk1                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map floor.toml --route 2,10;30,10;30,4 -o along\n  pdr track walk1 --map walk1/map.toml --events walk1/truth_events.csv\n\n\
+OUT is a folder: phone.csv and watch.csv (pdr's CSV, one device each; the watch's clock is \
+offset, see sim.toml), truth_positions.csv (t,x,y,heading per step), truth_steps.csv, \
+truth_events.csv (t,type: door, still), sim.toml (the settings), and the map as map.toml + \
+map.png + map_landmarks.csv. Every pdr command reads OUT as one recording. The models and \
+their constants are documented in the README (pdr simulate) and src/sim/mod.rs."
+)]
+pub struct Args {
+    /// The floor plan to walk on (a map spec or ILC floor; its `door` landmarks are the
+    /// doors). Default: the bundled 40 m × 20 m office with ten rooms.
+    #[arg(long, value_name = "SPEC")]
+    pub map: Option<PathBuf>,
+    /// Walk this route (map points `x,y;x,y;...`, joined by shortest free paths) instead of
+    /// a random walk through the doors.
+    #[arg(long, value_name = "POINTS")]
+    pub route: Option<String>,
+    /// Length of the random walk, minutes.
+    #[arg(long, default_value_t = 5.0)]
+    pub minutes: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// A TOML file with simulator settings (cadence, step length, pauses, clock offset, ...;
+    /// see README).
+    #[arg(long, value_name = "FILE")]
+    pub settings: Option<PathBuf>,
+    /// The output folder.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
+}
+
+pub fn run(a: Args) -> u8 {
+    crate::common::finish(go(a))
+}
+
+fn go(a: Args) -> pdr::Result<()> {
+    if !(a.minutes > 0.0 && a.minutes <= 600.0) {
+        return Err(pdr::Error::Usage(format!(
+            "--minutes must be within 0..600, got {}",
+            a.minutes
+        )));
+    }
+    let map = match &a.map {
+        Some(p) => pdr::map::load(p)?,
+        None => pdr::sim::floor::bundled(),
+    };
+    let route = a.route.as_deref().map(parse_route).transpose()?;
+    let base = pdr::sim::SimSettings {
+        minutes: a.minutes,
+        seed: a.seed,
+        ..Default::default()
+    };
+    let s = crate::common::toml_settings(base, a.settings.as_deref(), "simulator settings")?;
+    let sim = pdr::sim::simulate(&map, route.as_deref(), &s)?;
+    sim.write(&a.output)?;
+    pdr::map::save(&map, &a.output, "map")?;
+    let doors = sim.events.iter().filter(|e| e.1 == "door").count();
+    let dur = sim.phone.last().map(|r| r[0]).unwrap_or(0.0);
+    eprintln!(
+        "simulated {dur:.0} s: {} steps, {doors} doors opened, on {}; written to {}",
+        sim.positions.len(),
+        map.name,
+        a.output.display()
+    );
+    Ok(())
+}
+
+fn parse_route(s: &str) -> pdr::Result<Vec<[f64; 2]>> {
+    s.split(';')
+        .map(|p| {
+            let v: Vec<f64> = p
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|_| pdr::Error::Usage(format!("--route: '{p}' is not x,y in metres")))?;
+            match v[..] {
+                [x, y] => Ok([x, y]),
+                _ => Err(pdr::Error::Usage(format!(
+                    "--route: '{p}' is not x,y in metres"
+                ))),
+            }
+        })
+        .collect()
+}

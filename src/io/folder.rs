@@ -1,0 +1,81 @@
+//! pdr's recording folder (what `pdr simulate` writes): `phone.csv` and optionally
+//! `watch.csv` (pdr's CSV, one device each, each on its own clock), and ground truth in
+//! `truth_steps.csv` (`t`), `truth_positions.csv` (`t,x,y,heading`, read as waypoints) and
+//! `truth_events.csv` (`t,type`), all on the phone's clock.
+
+use std::path::Path;
+
+use crate::error::Result;
+use crate::io::Format;
+use crate::io::table::Table;
+use crate::recording::{Event, Recording, Waypoint};
+
+/// A folder with a `phone.csv`.
+pub fn looks_like(dir: &Path) -> bool {
+    dir.join("phone.csv").is_file()
+}
+
+pub fn read(dir: &Path) -> Result<Recording> {
+    let phone = super::csv::read(&dir.join("phone.csv"))?;
+    let mut rec = Recording::new(dir, Format::Folder);
+    rec.meta = phone.meta;
+    rec.notes = phone.notes;
+    for mut d in phone.devices {
+        d.name = "phone".into();
+        rec.devices.push(d);
+    }
+    let watch = dir.join("watch.csv");
+    if watch.is_file() {
+        let w = super::csv::read(&watch)?;
+        for mut d in w.devices {
+            d.name = "watch".into();
+            rec.devices.push(d);
+        }
+        rec.notes
+            .extend(w.notes.into_iter().map(|n| format!("watch: {n}")));
+    }
+    let steps = dir.join("truth_steps.csv");
+    if steps.is_file() {
+        let t = Table::read(&steps)?;
+        let c = t.need("t", "t")?;
+        rec.truth.steps = Some(
+            t.rows
+                .iter()
+                .map(|(n, f)| t.f64(*n, f, c, "t"))
+                .collect::<Result<_>>()?,
+        );
+    }
+    let pos = dir.join("truth_positions.csv");
+    if pos.is_file() {
+        let t = Table::read(&pos)?;
+        let e = "t,x,y[,heading]";
+        let (ct, cx, cy) = (t.need("t", e)?, t.need("x", e)?, t.need("y", e)?);
+        let mut w: Vec<Waypoint> = t
+            .rows
+            .iter()
+            .map(|(n, f)| {
+                Ok(Waypoint {
+                    t: t.f64(*n, f, ct, "t")?,
+                    x: t.f64(*n, f, cx, "x")?,
+                    y: t.f64(*n, f, cy, "y")?,
+                })
+            })
+            .collect::<Result<_>>()?;
+        w.sort_by(|a, b| a.t.total_cmp(&b.t));
+        rec.truth.waypoints = Some(w);
+    }
+    let ev = dir.join("truth_events.csv");
+    if ev.is_file() {
+        let (events, _) = crate::events::read_csv(&ev)?;
+        rec.truth.events = Some(
+            events
+                .into_iter()
+                .map(|e| Event {
+                    t: e.t,
+                    kind: e.kind,
+                })
+                .collect(),
+        );
+    }
+    Ok(rec)
+}

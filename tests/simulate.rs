@@ -1,0 +1,77 @@
+//! The walk simulator end to end: its folder reads like any recording, and the pipeline
+//! tracks it on the floor plan it wrote.
+
+mod common;
+use common::{f, pdr};
+
+#[test]
+fn a_simulated_walk_goes_through_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("walk");
+    let r = pdr(&[
+        "simulate",
+        "--minutes",
+        "5",
+        "--seed",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    for f in [
+        "phone.csv",
+        "watch.csv",
+        "truth_positions.csv",
+        "truth_steps.csv",
+        "truth_events.csv",
+        "sim.toml",
+        "map.toml",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let info = common::info_json(&out);
+    assert_eq!(info["format"], "folder");
+    assert_eq!(info["devices"].as_array().unwrap().len(), 2);
+    // Steps against the simulator's heel strikes.
+    let r = pdr(&["eval", "steps", out.to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let err = f(&v["recordings"][0]["count_error_pct"]).abs();
+    assert!(err < 20.0, "step count error {err} %");
+    // Tracking on the written map, with and without the true door events.
+    let map = out.join("map.toml");
+    let ev = out.join("truth_events.csv");
+    let mean = |extra: &[&str]| {
+        let mut a = vec![
+            "eval",
+            "track",
+            out.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        (
+            f(&v["pooled"]["filter"]["all"]["mean"]),
+            f(&v["pooled"]["shs"]["all"]["mean"]),
+        )
+    };
+    let (pf, shs) = mean(&[]);
+    let (with, _) = mean(&["--events", ev.to_str().unwrap()]);
+    // Measured (seed 1): filter 2.08 m, SHS 7.20 m; with the true door events 1.63 m.
+    assert!(pf < 0.8 * shs, "filter {pf} m vs SHS {shs} m");
+    assert!(with < pf, "with door events {with} m, without {pf} m");
+    // Bad input: a route through a wall.
+    let r = pdr(&[
+        "simulate",
+        "--route",
+        "2,10;8.05,4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("no walkable path"), "{}", r.stderr);
+}
