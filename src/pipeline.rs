@@ -308,11 +308,15 @@ impl FilterPoint {
     }
 }
 
-/// Where the map of a recording is: `spec`, or with `auto` the ILC floor folder the trace
-/// sits in (`<floor>/path_data_files/<trace>`), with `auto:geojson` that floor's vector
-/// plan.
+/// Where the map of a recording is: `spec`, or with `auto` the recording folder's own
+/// `map.toml` (a simulation's) or the ILC floor folder the trace sits in
+/// (`<floor>/path_data_files/<trace>`), with `auto:geojson` that floor's vector plan.
 pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::PathBuf> {
     let vector = spec.as_os_str() == "auto:geojson";
+    // A recording folder that carries its map (`pdr simulate` writes map.toml).
+    if spec.as_os_str() == "auto" && rec.source.join("map.toml").is_file() {
+        return Ok(rec.source.join("map.toml"));
+    }
     if spec.as_os_str() == "auto" || vector {
         let floor = rec
             .source

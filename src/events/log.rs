@@ -23,6 +23,17 @@ pub struct Event {
     pub device: Option<String>,
 }
 
+impl Event {
+    pub fn new(t: f64, kind: &str, confidence: f64) -> Event {
+        Event {
+            t,
+            kind: kind.into(),
+            confidence,
+            device: None,
+        }
+    }
+}
+
 /// Reads an event log; returns the events in time order and notes on what was assumed.
 pub fn read_csv(path: &Path) -> Result<(Vec<Event>, Vec<String>)> {
     let t = Table::read(path)?;

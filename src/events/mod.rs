@@ -1,7 +1,19 @@
-//! Events along a walk (a door opened, stairs, standing still, ...): the landmark
-//! measurements of the particle filter. Today they come from a [`log`] (a CSV written by
-//! hand or by a recording app's button); detectors from the sensors are the next part.
+//! Events along a walk (a door opened, stairs, standing still, a sharp turn): the landmark
+//! measurements of the particle filter. From a [`log`] (a CSV written by hand or by a
+//! recording app's button) or from the sensors ([`detect`]): [`still`], [`turn`], [`door`]
+//! (from a wrist device), [`stairs`] (barometer), with [`align`] for a watch's clock.
 
+pub mod align;
+pub mod detect;
+pub mod door;
 pub mod log;
+pub mod stairs;
+pub mod still;
+pub mod turn;
 
+pub use detect::{Detected, WatchClock, Wrist, detect};
+pub use door::DoorDetector;
 pub use log::{Event, read_csv};
+pub use stairs::StairsDetector;
+pub use still::StillDetector;
+pub use turn::TurnDetector;

@@ -23,6 +23,8 @@ pub enum EvalCommand {
     Headings(HeadingsArgs),
     /// Trajectories against ground-truth waypoints (e.g. the ILC traces).
     Track(crate::track::EvalArgs),
+    /// Detected events against the true ones (e.g. simulated walks).
+    Events(crate::events::EvalArgs),
 }
 
 #[derive(clap::Args)]
@@ -164,7 +166,7 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Distance(a) => a.common.jobs,
         EvalCommand::Attitude(a) => a.jobs,
         EvalCommand::Headings(_) => None,
-        EvalCommand::Track(_) => None,
+        EvalCommand::Track(_) | EvalCommand::Events(_) => None,
     };
     if let Some(j) = jobs {
         let _ = rayon::ThreadPoolBuilder::new()
@@ -177,6 +179,7 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Attitude(a) => crate::eval_attitude::run(a),
         EvalCommand::Headings(a) => crate::eval_attitude::headings(a),
         EvalCommand::Track(a) => crate::track::eval(a),
+        EvalCommand::Events(a) => crate::events::eval(a),
     }
 }
 

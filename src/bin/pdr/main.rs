@@ -9,6 +9,7 @@ mod common;
 mod demo;
 mod eval;
 mod eval_attitude;
+mod events;
 mod fit_steps;
 mod info;
 mod map;
@@ -56,6 +57,8 @@ enum Command {
     Track(track::Args),
     /// Load a floor plan (map spec or ILC floor folder), check it, draw what pdr understood.
     Map(map::Args),
+    /// Detect events (still, door, turns, stairs) from the sensors; CSV t,type,confidence.
+    Events(events::Args),
     /// Simulate a walk (phone in front, watch on the wrist) with exact ground truth.
     Simulate(simulate::Args),
     /// Evaluate against ground truth: steps, distance, attitude, headings, track.
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Map(a) => map::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Events(a) => events::run(a),
         Command::Track(a) => track::run(a),
         Command::Eval(c) => eval::run(c),
     };

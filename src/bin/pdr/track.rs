@@ -21,10 +21,14 @@ pub struct TrackOpts {
     /// or 0,0 without one).
     #[arg(long, default_value = "first-waypoint", value_name = "START")]
     pub start: String,
-    /// Landmark events, a CSV `t,type[,device][,confidence]` (t on the recording's clock):
-    /// each reweights the particles by their distance to the map's landmarks of that type.
-    #[arg(long, value_name = "FILE", requires = "map")]
+    /// Landmark events: a CSV `t,type[,device][,confidence]` (t on the recording's clock),
+    /// `detect` (pdr's detectors, see `pdr events`), or `truth` (the recording's own true
+    /// events, e.g. a simulation's: the upper bound). Each event reweights the particles by
+    /// their distance to the map's landmarks of that type.
+    #[arg(long, value_name = "FILE|detect|truth", requires = "map")]
     pub events: Option<PathBuf>,
+    #[command(flatten)]
+    pub detect: crate::events::DetectOpts,
     /// Landmarks (CSV `x,y,type` or GeoJSON points, map metres), added to the map's own.
     #[arg(long, value_name = "FILE", requires = "map")]
     pub landmarks: Option<PathBuf>,
@@ -159,8 +163,46 @@ impl TrackOpts {
     }
 
     /// The events file (if any) and the extra landmarks.
+    /// Is --events per recording (detect, truth) rather than one file?
+    fn events_per_recording(&self) -> bool {
+        self.events
+            .as_ref()
+            .is_some_and(|p| p.as_os_str() == "detect" || p.as_os_str() == "truth")
+    }
+
+    /// The events of one recording: from its truth, the detectors, or the events file
+    /// (`file`, read once by [`TrackOpts::events`]).
+    fn events_for(
+        &self,
+        rec: &pdr::Recording,
+        file: &[pdr::events::Event],
+    ) -> pdr::Result<Vec<pdr::events::Event>> {
+        match self
+            .events
+            .as_ref()
+            .map(|p| p.as_os_str().to_string_lossy().into_owned())
+        {
+            Some(s) if s == "truth" => Ok(rec
+                .truth
+                .events
+                .as_ref()
+                .ok_or_else(|| {
+                    pdr::Error::invalid(
+                        &rec.source,
+                        "--events truth: the recording has no true events",
+                    )
+                })?
+                .iter()
+                .map(|e| pdr::events::Event::new(e.t, &e.kind, 1.0))
+                .collect()),
+            Some(s) if s == "detect" => Ok(crate::events::detect(rec, &self.detect)?.events),
+            _ => Ok(file.to_vec()),
+        }
+    }
+
     fn events(&self) -> pdr::Result<(Vec<pdr::events::Event>, Vec<pdr::map::Landmark>)> {
         let events = match &self.events {
+            Some(_) if self.events_per_recording() => Vec::new(),
             Some(p) => {
                 let (e, notes) = pdr::events::read_csv(p)?;
                 for n in notes {
@@ -288,7 +330,8 @@ fn go(a: Args) -> pdr::Result<()> {
     let o = a.opts.options()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let (start, shs_start, t0) = a.opts.start(&rec)?;
-    let (events, extra_landmarks) = a.opts.events()?;
+    let (file_events, extra_landmarks) = a.opts.events()?;
+    let events = a.opts.events_for(&rec, &file_events)?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let rows: Vec<Row6> = match &a.opts.map {
@@ -434,8 +477,10 @@ pub fn eval(a: EvalArgs) -> u8 {
         }
     };
     let paths = crate::common::expand(&a.paths);
-    if a.opts.events.is_some() && paths.len() != 1 {
-        eprintln!("--events belongs to one recording: give exactly one with it");
+    if a.opts.events.is_some() && !a.opts.events_per_recording() && paths.len() != 1 {
+        eprintln!(
+            "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)"
+        );
         return 2;
     }
     let (events, extra_landmarks) = match a.opts.events() {
@@ -491,6 +536,7 @@ pub fn eval(a: EvalArgs) -> u8 {
                     .chain(&extra_landmarks)
                     .cloned()
                     .collect();
+                let events = a.opts.events_for(&rec, &events)?;
                 let run = sh.filter(&pipeline::FilterInput {
                     start,
                     t0,

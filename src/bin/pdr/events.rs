@@ -1,0 +1,259 @@
+//! `pdr events REC [-o events.csv]` and `pdr eval events REC...`.
+
+use std::path::PathBuf;
+
+use rayon::prelude::*;
+
+use pdr::events::{Event, WatchClock, Wrist};
+use pdr::pipeline::{self, Options};
+
+#[derive(clap::Args, Clone)]
+pub struct DetectOpts {
+    /// The watch's clock (for detected events): `auto` (estimated from the
+    /// accelerations) or its offset in seconds (watch = phone + offset; 0: a shared clock).
+    #[arg(
+        long,
+        default_value = "auto",
+        value_name = "auto|S",
+        allow_hyphen_values = true
+    )]
+    pub watch_offset: String,
+    /// Whose gyroscope is the hand that opens doors (for detected events): the watch, or
+    /// the phone itself.
+    #[arg(long, default_value = "watch", value_name = "watch|phone")]
+    pub wrist: String,
+}
+
+impl DetectOpts {
+    pub fn resolve(&self) -> pdr::Result<(WatchClock, Wrist)> {
+        let clock = match self.watch_offset.as_str() {
+            "auto" => WatchClock::Auto,
+            s => WatchClock::Offset(s.parse().map_err(|_| {
+                pdr::Error::Usage(format!("--watch-offset wants auto or seconds, got '{s}'"))
+            })?),
+        };
+        let wrist = match self.wrist.as_str() {
+            "watch" => Wrist::Watch,
+            "phone" => Wrist::Phone,
+            s => {
+                return Err(pdr::Error::Usage(format!(
+                    "--wrist wants watch or phone, got '{s}'"
+                )));
+            }
+        };
+        Ok((clock, wrist))
+    }
+}
+
+/// Runs the detectors over a recording (steps and headings from the default pipeline).
+pub fn detect(rec: &pdr::Recording, o: &DetectOpts) -> pdr::Result<pdr::events::Detected> {
+    let (clock, wrist) = o.resolve()?;
+    let sh = pipeline::steps_and_headings(rec, &Options::default())?;
+    pdr::events::detect(rec, &sh.steps, &sh.headings, clock, wrist)
+}
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  pdr simulate -o walk && pdr events walk -o events.csv\n\n\
+Output t,type,confidence (t on the phone's clock): still (no step and little motion for ≥ 1 s, \
+at its start), door (the wrist turns through ≥ 120° while the walker stands), turn_left / \
+turn_right (≥ 60° within 2 s), stairs_up / stairs_down (barometer, ≥ 0.25 hPa within 8 s). \
+What could not be detected (no watch, no barometer) is said on stderr."
+)]
+pub struct Args {
+    pub path: PathBuf,
+    #[arg(long, default_value = "auto", value_name = "NAME")]
+    pub format: crate::InputFormat,
+    #[command(flatten)]
+    pub opts: DetectOpts,
+    /// Write the events CSV here (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print JSON (events, the watch offset, notes).
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: Args) -> u8 {
+    crate::common::finish(go(a))
+}
+
+fn go(a: Args) -> pdr::Result<()> {
+    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let d = detect(&rec, &a.opts)?;
+    for n in &d.notes {
+        eprintln!("note: {n}");
+    }
+    let text = if a.json {
+        serde_json::to_string_pretty(&d).expect("json") + "\n"
+    } else {
+        events_csv(&d.events)
+    };
+    match &a.output {
+        Some(p) => crate::attitude::write_file(p, &text)?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+pub fn events_csv(events: &[Event]) -> String {
+    let mut s = String::from("t,type,confidence\n");
+    for e in events {
+        s.push_str(&format!("{:.3},{},{:.2}\n", e.t, e.kind, e.confidence));
+    }
+    s
+}
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  for s in 1 2 3; do pdr simulate --seed $s -o sim/$s; done; pdr eval events sim\n\n\
+A detected event matches a true one of the same type within ±tolerance (one to one, nearest \
+first). Precision = matched / detected, recall = matched / true, per type, pooled. For \
+simulated recordings (sim.toml beside them) the watch clock offset's error is reported too."
+)]
+pub struct EvalArgs {
+    #[arg(required = true, value_name = "REC")]
+    pub paths: Vec<PathBuf>,
+    #[arg(long, default_value = "auto", value_name = "NAME")]
+    pub format: crate::InputFormat,
+    #[command(flatten)]
+    pub opts: DetectOpts,
+    /// Matching tolerance, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub tolerance: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Default, Clone, Copy, serde::Serialize)]
+struct Counts {
+    truth: usize,
+    detected: usize,
+    matched: usize,
+}
+
+#[derive(serde::Serialize)]
+struct Row {
+    name: String,
+    minutes: f64,
+    per_type: std::collections::BTreeMap<String, Counts>,
+    offset_error_s: Option<f64>,
+}
+
+pub fn eval(a: EvalArgs) -> u8 {
+    let paths = crate::common::expand(&a.paths);
+    let results: Vec<pdr::Result<Row>> = paths
+        .par_iter()
+        .map(|p| {
+            let rec = pdr::io::read(p, a.format.0)?;
+            let d = detect(&rec, &a.opts)?;
+            let truth = rec.truth.events.clone().unwrap_or_default();
+            let mut per_type: std::collections::BTreeMap<String, Counts> = Default::default();
+            let kinds: std::collections::BTreeSet<String> = truth
+                .iter()
+                .map(|e| e.kind.clone())
+                .chain(d.events.iter().map(|e| e.kind.clone()))
+                .collect();
+            for k in kinds {
+                let tt: Vec<f64> = truth.iter().filter(|e| e.kind == k).map(|e| e.t).collect();
+                let dd: Vec<f64> = d
+                    .events
+                    .iter()
+                    .filter(|e| e.kind == k)
+                    .map(|e| e.t)
+                    .collect();
+                let pairs = pdr::eval::steps::match_pairs(&tt, &dd, a.tolerance);
+                per_type.insert(
+                    k,
+                    Counts {
+                        truth: tt.len(),
+                        detected: dd.len(),
+                        matched: pairs.len(),
+                    },
+                );
+            }
+            let acc = rec.require(pdr::SensorKind::Accelerometer)?;
+            let minutes = (acc.t[acc.len() - 1] - acc.t[0]) / 60.0;
+            let sim = p.join("sim.toml");
+            let true_offset = std::fs::read_to_string(&sim).ok().and_then(|s| {
+                s.parse::<toml::Table>()
+                    .ok()
+                    .and_then(|t| t.get("watch_offset_s").and_then(|v| v.as_float()))
+            });
+            Ok(Row {
+                name: rec.name.clone(),
+                minutes,
+                per_type,
+                offset_error_s: match (d.watch_offset_s, true_offset) {
+                    (Some(e), Some(t)) => Some(e - t),
+                    _ => None,
+                },
+            })
+        })
+        .collect();
+    let (rows, failures) = crate::common::partition(&paths, results);
+    let mut pooled: std::collections::BTreeMap<String, Counts> = Default::default();
+    for r in &rows {
+        for (k, c) in &r.per_type {
+            let p = pooled.entry(k.clone()).or_default();
+            p.truth += c.truth;
+            p.detected += c.detected;
+            p.matched += c.matched;
+        }
+    }
+    let minutes: f64 = rows.iter().map(|r| r.minutes).sum();
+    let ratio = |a: usize, b: usize| {
+        if b == 0 {
+            f64::NAN
+        } else {
+            a as f64 / b as f64
+        }
+    };
+    let offsets: Vec<f64> = rows.iter().filter_map(|r| r.offset_error_s).collect();
+    if a.json {
+        let v = serde_json::json!({
+            "recordings": rows,
+            "pooled": pooled.iter().map(|(k, c)| (k.clone(), serde_json::json!({
+                "truth": c.truth, "detected": c.detected, "matched": c.matched,
+                "precision": ratio(c.matched, c.detected), "recall": ratio(c.matched, c.truth),
+                "per_minute": c.detected as f64 / minutes.max(1e-9),
+            }))).collect::<serde_json::Map<_, _>>(),
+            "minutes": minutes,
+            "max_abs_offset_error_s": offsets.iter().map(|o| o.abs()).fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v)))),
+            "failed": crate::common::failures_json(&failures),
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+    } else {
+        println!(
+            "events of {} recording(s), {:.1} minutes, tolerance ±{} s",
+            rows.len(),
+            minutes,
+            a.tolerance
+        );
+        println!(
+            "{:<14} {:>6} {:>8} {:>8} {:>9} {:>7} {:>8}",
+            "type", "truth", "detected", "matched", "precision", "recall", "per min"
+        );
+        for (k, c) in &pooled {
+            println!(
+                "{:<14} {:>6} {:>8} {:>8} {:>9.3} {:>7.3} {:>8.2}",
+                k,
+                c.truth,
+                c.detected,
+                c.matched,
+                ratio(c.matched, c.detected),
+                ratio(c.matched, c.truth),
+                c.detected as f64 / minutes.max(1e-9)
+            );
+        }
+        if !offsets.is_empty() {
+            let worst = offsets.iter().map(|o| o.abs()).fold(0.0, f64::max);
+            println!(
+                "watch clock offset: worst error {:.1} ms over {} recording(s)",
+                worst * 1000.0,
+                offsets.len()
+            );
+        }
+    }
+    crate::common::batch_code(&failures, paths.len())
+}

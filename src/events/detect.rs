@@ -1,0 +1,171 @@
+//! All detectors over one recording, in time order: still (phone), turns (step headings),
+//! doors (wrist gyroscope within still periods), stairs (barometer). The watch's samples
+//! are moved to the phone's clock first (given offset, or estimated, see [`super::align`]).
+
+use serde::Serialize;
+
+use super::{DoorDetector, Event, StairsDetector, StillDetector, TurnDetector, align};
+use crate::error::Result;
+use crate::recording::{Recording, SensorKind};
+use crate::signal::resample::Resampler;
+use crate::steps::Step;
+
+/// How the watch's clock relates to the phone's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WatchClock {
+    /// Estimate the offset from the accelerations.
+    Auto,
+    /// watch = phone + this many seconds.
+    Offset(f64),
+}
+
+/// Which device's gyroscope is the wrist for door detection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wrist {
+    /// The second device (a watch), if the recording has one.
+    Watch,
+    /// The phone itself (a phone held in the hand that opens doors).
+    Phone,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Detected {
+    pub events: Vec<Event>,
+    /// The watch's clock offset used (s) and, when estimated, the estimate's confidence.
+    pub watch_offset_s: Option<f64>,
+    pub offset_confidence: Option<f64>,
+    pub notes: Vec<String>,
+}
+
+pub fn detect(
+    rec: &Recording,
+    steps: &[Step],
+    headings: &[Option<f64>],
+    clock: WatchClock,
+    wrist: Wrist,
+) -> Result<Detected> {
+    let mut notes = Vec::new();
+    let mut events = Vec::new();
+    let phone = &rec.devices[0];
+    let acc = rec.require(SensorKind::Accelerometer)?;
+    // Turns from the step headings.
+    let mut turns = TurnDetector::default();
+    for (s, h) in steps.iter().zip(headings) {
+        if let Some(h) = h {
+            events.extend(turns.push(s.t, *h));
+        }
+    }
+    // The wrist's gyroscope on the phone's clock.
+    let watch = rec.devices.get(1);
+    let (mut offset, mut confidence) = (None, None);
+    let wrist_gyro: Option<Vec<(f64, [f64; 3])>> = match (wrist, watch) {
+        (Wrist::Phone, _) => phone
+            .stream(SensorKind::Gyroscope)
+            .map(|g| g.rows().map(|(t, v)| (t, [v[0], v[1], v[2]])).collect()),
+        (Wrist::Watch, Some(w)) => {
+            let off = match clock {
+                WatchClock::Offset(o) => Some(o),
+                WatchClock::Auto => match w.stream(SensorKind::Accelerometer) {
+                    Some(wa) => match align::estimate(acc, wa, 10.0) {
+                        Some(o) => {
+                            confidence = Some(o.confidence);
+                            notes.push(format!(
+                                "watch clock offset {:+.3} s (confidence {:.2}), from the accelerations",
+                                o.offset_s, o.confidence
+                            ));
+                            Some(o.offset_s)
+                        }
+                        None => {
+                            notes.push(
+                                "watch clock offset: too little overlap to estimate; assumed 0"
+                                    .into(),
+                            );
+                            Some(0.0)
+                        }
+                    },
+                    None => Some(0.0),
+                },
+            };
+            offset = off;
+            let o = off.unwrap_or(0.0);
+            w.stream(SensorKind::Gyroscope)
+                .map(|g| g.rows().map(|(t, v)| (t - o, [v[0], v[1], v[2]])).collect())
+        }
+        (Wrist::Watch, None) => {
+            notes.push("no watch in this recording: door openings cannot be detected (use --wrist phone if the phone is in the hand that opens doors)".into());
+            None
+        }
+    };
+    // Still periods and doors, over the phone's acceleration at 50 Hz.
+    let mut still = StillDetector::new(50.0);
+    let mut door = DoorDetector::default();
+    let mut rs = Resampler::<3>::new(50.0);
+    let mut grid = Vec::new();
+    for (t, v) in acc.rows() {
+        rs.push(t, [v[0], v[1], v[2]], &mut grid);
+    }
+    rs.finish(&mut grid);
+    let mut k = 0;
+    let mut wi = 0;
+    let empty = Vec::new();
+    let wg = wrist_gyro.as_ref().unwrap_or(&empty);
+    // The body's rotation, unless the phone is the wrist.
+    let body: Vec<(f64, [f64; 3])> = match (wrist, phone.stream(SensorKind::Gyroscope)) {
+        (Wrist::Watch, Some(g)) => g.rows().map(|(t, v)| (t, [v[0], v[1], v[2]])).collect(),
+        _ => Vec::new(),
+    };
+    let mut bi = 0;
+    let judge = |door: &mut DoorDetector, p: (f64, f64), events: &mut Vec<Event>| {
+        if wrist_gyro.is_some() {
+            events.extend(door.judge(p.0, p.1));
+        }
+    };
+    for &(t, a) in &grid {
+        while k < steps.len() && steps[k].t <= t {
+            still.step(steps[k].t);
+            k += 1;
+        }
+        // The wrist up to 0.5 s ahead (the judge looks 0.3 s past a period's end).
+        while wi < wg.len() && wg[wi].0 <= t + 0.5 {
+            door.push_wrist(wg[wi].0, wg[wi].1);
+            wi += 1;
+        }
+        while bi < body.len() && body[bi].0 <= t + 0.5 {
+            door.push_body(body[bi].0, body[bi].1);
+            bi += 1;
+        }
+        events.extend(still.push(t, (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()));
+        if let Some(p) = still.take_closed() {
+            judge(&mut door, p, &mut events);
+        }
+    }
+    while wi < wg.len() {
+        door.push_wrist(wg[wi].0, wg[wi].1);
+        wi += 1;
+    }
+    while bi < body.len() {
+        door.push_body(body[bi].0, body[bi].1);
+        bi += 1;
+    }
+    if let Some(p) = still.finish() {
+        judge(&mut door, p, &mut events);
+    }
+    // Stairs.
+    match phone.stream(SensorKind::Pressure) {
+        Some(p) if p.len() > 10 => {
+            let rate = (p.len() - 1) as f64 / (p.t[p.len() - 1] - p.t[0]).max(1e-3);
+            let mut st = StairsDetector::new(rate);
+            for (t, v) in p.rows() {
+                events.extend(st.push(t, v[0]));
+            }
+        }
+        _ => notes.push("no barometer: stairs cannot be detected".into()),
+    }
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    Ok(Detected {
+        events,
+        watch_offset_s: offset,
+        offset_confidence: confidence,
+        notes,
+    })
+}

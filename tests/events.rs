@@ -1,0 +1,108 @@
+//! Event detection on simulated walks with known events, and quiet on real walks that
+//! open no doors; the filter with detected door events.
+
+mod common;
+use common::{data, f, pdr};
+
+fn simulate(dir: &std::path::Path, seed: &str) -> std::path::PathBuf {
+    let out = dir.join(format!("walk{seed}"));
+    let r = pdr(&[
+        "simulate",
+        "--minutes",
+        "3",
+        "--seed",
+        seed,
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    out
+}
+
+#[test]
+fn detectors_find_the_simulated_doors_and_stills_and_the_clock() {
+    let dir = tempfile::tempdir().unwrap();
+    for s in ["11", "12", "13"] {
+        simulate(dir.path(), s);
+    }
+    let r = pdr(&["eval", "events", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let (door, still) = (&v["pooled"]["door"], &v["pooled"]["still"]);
+    // Measured on 20 five-minute walks: door precision and recall 1.000, still 0.971 /
+    // 0.980; clock offset within 1 ms.
+    assert!(f(&door["truth"]) >= 10.0, "{door}");
+    assert!(
+        f(&door["precision"]) >= 0.9 && f(&door["recall"]) >= 0.9,
+        "{door}"
+    );
+    assert!(
+        f(&still["precision"]) >= 0.9 && f(&still["recall"]) >= 0.9,
+        "{still}"
+    );
+    assert!(f(&v["max_abs_offset_error_s"]) < 0.05, "{v}");
+    // The filter with detected door events beats the filter without (p75).
+    let p75 = |extra: &[&str]| {
+        let mut a = vec![
+            "eval",
+            "track",
+            dir.path().to_str().unwrap(),
+            "--map",
+            "auto",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        f(&v["pooled"]["filter"]["all"]["p75"])
+    };
+    let (without, detected) = (p75(&[]), p75(&["--events", "detect"]));
+    // Measured on 20 walks: p75 3.99 m without, 2.42 m with detected doors, 2.36 with the
+    // true ones.
+    assert!(
+        detected < 0.85 * without,
+        "with detected doors {detected} m, without {without} m"
+    );
+}
+
+#[test]
+fn the_door_detector_stays_quiet_on_real_walks() {
+    // Real phones in hand, used as the wrist (no watch in these recordings): ILC F1 (25
+    // traces, 17 minutes) and the six attitude walks (texting, swinging, pocket).
+    let mut paths = vec![data().join("ilc/site1/F1").to_str().unwrap().to_string()];
+    for m in [
+        "Dist_FrontPocket",
+        "Dist_Swinging",
+        "Dist_Texting",
+        "NoDist_FrontPocket",
+        "NoDist_Swinging",
+        "NoDist_Texting",
+    ] {
+        paths.push(
+            data()
+                .join(format!("attitude/Thibaud_Nexus5_{m}"))
+                .to_str()
+                .unwrap()
+                .into(),
+        );
+    }
+    let mut args = vec!["eval", "events", "--wrist", "phone", "--json"];
+    args.extend(paths.iter().map(|s| s.as_str()));
+    let r = pdr(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let minutes = f(&v["minutes"]);
+    let doors = v["pooled"]["door"]["detected"].as_f64().unwrap_or(0.0);
+    // Measured: 0 doors in 29 minutes.
+    assert!(minutes > 20.0, "{minutes} minutes");
+    assert!(
+        doors / minutes <= 0.2,
+        "{doors} false doors in {minutes:.1} minutes"
+    );
+    // Without a watch and without --wrist phone, doors cannot be detected, and pdr says so.
+    let rec = data().join("ilc/site1/F1/path_data_files/5dd9ef979191710006b57086.txt.gz");
+    let r = pdr(&["events", rec.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("no watch"), "{}", r.stderr);
+}
