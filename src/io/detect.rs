@@ -1,7 +1,9 @@
 //! `--format auto`: tell the format from the folder's files or the file's first bytes.
 //!
 //! - a folder with `accelerometer.csv` + `stepcounter.csv` → `oxford`;
-//!   with Senslogs `*.txt` files → `senslogs`; with `phone.csv` → `folder`;
+//!   with Senslogs `*.txt` files → `senslogs`; with `phone.csv` → `folder`; with SensorLog
+//!   CSVs → `sensorlog`;
+//! - a SensorLog header (`loggingTime(txt)`, `…Timestamp_sinceReboot(s)`) → `sensorlog`;
 //! - a file inside such a folder → that folder's format (the whole folder is read);
 //! - a JSON object with `linear_acceleration` → `sle`;
 //! - lines `<unix ms>\tTYPE_...` or a `#\tstartTime` header → `ilc`;
@@ -25,6 +27,9 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
         if super::folder::looks_like(path) {
             return Ok(Format::Folder);
+        }
+        if !super::sensorlog::files_in(path).is_empty() {
+            return Ok(Format::Sensorlog);
         }
         return Err(Error::invalid(
             path,
@@ -88,6 +93,9 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
         if s.is_empty() || s.starts_with('#') {
             continue;
         }
+        if super::sensorlog::is_header(s) {
+            return Ok(Format::Sensorlog);
+        }
         let first = s
             .split([',', ';', '\t'])
             .next()
@@ -107,6 +115,6 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
     }
     Err(Error::invalid(
         path,
-        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv)",
+        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog)",
     ))
 }

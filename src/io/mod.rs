@@ -11,6 +11,7 @@
 //! | `senslogs` | folder of Inria Senslogs `*.txt` | accelerometer, gyroscope (+uncalibrated), magnetometer (+uncalibrated), rotation vector, linear acceleration, pressure | reference orientation and position (`groundtruth.csv`) |
 //! | `ilc` | Indoor Location Competition 2.0 trace | accelerometer, gyroscope, magnetometer (+uncalibrated), rotation vector | waypoints |
 //! | `csv` | pdr's generic CSV with a header | whatever columns it names | — |
+//! | `sensorlog` | SensorLog (iOS/watchOS) wide CSV, or a folder of them (phone + watch) | accelerometer (g → m/s², sign flipped), gyroscope, magnetometer (calibrated if present), rotation vector (north frames), pressure (kPa) | — |
 //! | `folder` | pdr's recording folder (`pdr simulate`): `phone.csv`, `watch.csv` | per device, as in `csv` | steps, positions (as waypoints), events |
 
 pub mod csv;
@@ -19,6 +20,7 @@ pub mod folder;
 pub mod ilc;
 pub mod oxford;
 pub mod senslogs;
+pub mod sensorlog;
 pub mod sle;
 pub mod table;
 pub mod text;
@@ -41,16 +43,18 @@ pub enum Format {
     Ilc,
     Csv,
     Folder,
+    Sensorlog,
 }
 
 impl Format {
-    pub const ALL: [Format; 6] = [
+    pub const ALL: [Format; 7] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
         Format::Ilc,
         Format::Csv,
         Format::Folder,
+        Format::Sensorlog,
     ];
 
     pub fn name(self) -> &'static str {
@@ -61,6 +65,7 @@ impl Format {
             Format::Ilc => "ilc",
             Format::Csv => "csv",
             Format::Folder => "folder",
+            Format::Sensorlog => "sensorlog",
         }
     }
 }
@@ -112,6 +117,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Format::Ilc => ilc::read(path),
         Format::Csv => csv::read(path),
         Format::Folder => folder::read(path),
+        Format::Sensorlog => sensorlog::read(path),
     }
 }
 
@@ -128,6 +134,13 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
         Format::Sle => sle::parse(name, &data),
         Format::Ilc => ilc::parse(name, &data),
         Format::Csv => csv::parse(name, &data),
+        Format::Sensorlog => {
+            let (d, notes) = sensorlog::parse(name, &data, "phone")?;
+            let mut rec = Recording::new(name, Format::Sensorlog);
+            rec.devices.push(d);
+            rec.notes = notes;
+            Ok(rec)
+        }
         Format::Senslogs | Format::Folder => Err(Error::invalid(
             name,
             "this format is a folder; read it from disk",
