@@ -259,3 +259,76 @@ fn tum_output_matches_the_csv() {
         assert!(d.abs() < 0.05, "azimuth {az} vs {}", c[3]);
     }
 }
+
+/// GeoJSON output on an ILC floor: a LineString in lon/lat that maps back onto the CSV's
+/// metres by the data README's formula (floor outline's bounding box, R = 6378137 m).
+#[test]
+fn geojson_output_is_in_lon_lat() {
+    let floor = data().join("ilc/site1/B1");
+    let rec = floor.join("path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, gj) = (dir.path().join("t.csv"), dir.path().join("t.geojson"));
+    for out in [&csv, &gj] {
+        let r = pdr(&[
+            "track",
+            rec.to_str().unwrap(),
+            "--map",
+            "auto",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&gj).unwrap()).unwrap();
+    let coords = v["features"][0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap()
+        .clone();
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(floor.join("geojson_map.json")).unwrap())
+            .unwrap();
+    let outline = plan["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["geometry"]["type"] == "MultiPolygon")
+        .unwrap();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for poly in outline["geometry"]["coordinates"].as_array().unwrap() {
+        for ring in poly.as_array().unwrap() {
+            for p in ring.as_array().unwrap() {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(f(&p[k]));
+                    hi[k] = hi[k].max(f(&p[k]));
+                }
+            }
+        }
+    }
+    let (r, phi) = (6378137.0f64, ((lo[1] + hi[1]) / 2.0).to_radians());
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), coords.len());
+    for (row, c) in rows.iter().zip(&coords) {
+        let x = (f(&c[0]) - lo[0]).to_radians() * r * phi.cos();
+        let y = (f(&c[1]) - lo[1]).to_radians() * r;
+        assert!(
+            (x - row[1]).abs() < 0.01 && (y - row[2]).abs() < 0.01,
+            "{x},{y} vs {row:?}"
+        );
+    }
+    // Without a map there is no geographic reference: a clear error.
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--no-map",
+        "-o",
+        gj.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("geographic reference"), "{}", r.stderr);
+}

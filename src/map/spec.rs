@@ -53,6 +53,8 @@ pub struct FloorMap {
     pub source: PathBuf,
     pub grid: Grid,
     pub landmarks: Vec<Landmark>,
+    /// Where the map frame lies on Earth, when the plan says (ILC floors, lon/lat GeoJSON).
+    pub geo: Option<super::vector::GeoRef>,
 }
 
 /// Loads a map spec (TOML) or an ILC floor folder.
@@ -71,12 +73,13 @@ pub fn load(path: &Path) -> Result<FloorMap> {
     };
     if ext == "json" || ext == "geojson" {
         // A GeoJSON plan given directly: ILC conventions (lon/lat, shops are obstacles).
-        let grid = super::vector::load_geojson(path, &Default::default())?;
+        let (grid, geo) = super::vector::load_geojson(path, &Default::default())?;
         return Ok(FloorMap {
             name: name_of(path),
             source: path.to_path_buf(),
             grid,
             landmarks: Vec::new(),
+            geo,
         });
     }
     let spec: MapSpec = crate::config::load_toml(path, "map spec")?;
@@ -88,12 +91,13 @@ pub fn load(path: &Path) -> Result<FloorMap> {
     let image = match (&spec.image, &spec.geojson) {
         (Some(i), None) => base.join(i),
         (None, Some(g)) => {
-            let grid = super::vector::load_geojson(&base.join(g), &spec.vector)?;
+            let (grid, geo) = super::vector::load_geojson(&base.join(g), &spec.vector)?;
             return Ok(FloorMap {
                 name: spec.name.clone().unwrap_or_else(|| name_of(path)),
                 source: path.to_path_buf(),
                 grid,
                 landmarks,
+                geo,
             });
         }
         (None, None) => {
@@ -132,6 +136,7 @@ pub fn load(path: &Path) -> Result<FloorMap> {
     let grid = Grid::from_image(&image, width, height, &spec.rules)?;
     Ok(FloorMap {
         landmarks,
+        geo: None,
         name: spec.name.unwrap_or_else(|| {
             path.file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -175,11 +180,19 @@ pub fn load_ilc_floor(dir: &Path) -> Result<FloorMap> {
     } else {
         Vec::new()
     };
+    // The floor's place on Earth, from its vector plan's outline (ILC ships both).
+    let gj = dir.join("geojson_map.json");
+    let geo = if gj.is_file() {
+        super::vector::georef(&gj)?
+    } else {
+        None
+    };
     Ok(FloorMap {
         name,
         source: dir.to_path_buf(),
         grid,
         landmarks,
+        geo,
     })
 }
 

@@ -56,8 +56,58 @@ impl Default for VectorRules {
 /// Polygons as rings of (x, y); the first ring of each is its outline, the rest holes.
 type Polygon = Vec<Vec<[f64; 2]>>;
 
-/// Reads a GeoJSON plan and rasterises it.
-pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<Grid> {
+/// The map frame's geographic reference (ILC's convention): x east and y north in metres
+/// from (lon0, lat0), on a sphere of R = 6378137 m scaled by cos φ in x.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GeoRef {
+    pub lon0: f64,
+    pub lat0: f64,
+    /// The reference latitude φ, degrees.
+    pub phi_deg: f64,
+}
+
+const R_EARTH: f64 = 6_378_137.0;
+
+impl GeoRef {
+    /// Map metres → (lon, lat) degrees.
+    pub fn lonlat(&self, x: f64, y: f64) -> [f64; 2] {
+        [
+            self.lon0 + (x / (R_EARTH * self.phi_deg.to_radians().cos())).to_degrees(),
+            self.lat0 + (y / R_EARTH).to_degrees(),
+        ]
+    }
+}
+
+/// The geographic reference of a lon/lat GeoJSON plan (from its floor outline's bounding
+/// box), without rasterising it.
+pub fn georef(path: &Path) -> Result<Option<GeoRef>> {
+    let (floor, _) = read_polygons(path)?;
+    Ok(bbox_georef(&floor))
+}
+
+fn bbox_georef(floor: &[Polygon]) -> Option<GeoRef> {
+    let (lo, hi) = bbox(floor);
+    (lo[0] >= -180.0 && hi[0] <= 180.0 && lo[1] >= -90.0 && hi[1] <= 90.0).then(|| GeoRef {
+        lon0: lo[0],
+        lat0: lo[1],
+        phi_deg: (lo[1] + hi[1]) / 2.0,
+    })
+}
+
+fn bbox(floor: &[Polygon]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in floor.iter().flatten().flatten() {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The floor outline's polygons and the others'.
+fn read_polygons(path: &Path) -> Result<(Vec<Polygon>, Vec<Polygon>)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let gj: GeoJson = text
         .parse()
@@ -84,14 +134,18 @@ pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<Grid> {
             "no floor outline: expected one MultiPolygon (or a feature with properties.type = \"floor\")",
         ));
     }
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in floor.iter().flatten().flatten() {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    Ok((floor, shops))
+}
+
+/// Reads a GeoJSON plan and rasterises it; with lon/lat coordinates also its geographic
+/// reference.
+pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<(Grid, Option<GeoRef>)> {
+    let (floor, shops) = read_polygons(path)?;
+    let (lo, hi) = bbox(&floor);
+    let geo = match rules.crs {
+        Crs::Lonlat => bbox_georef(&floor),
+        Crs::Metres => None,
+    };
     let to_m: Box<dyn Fn([f64; 2]) -> [f64; 2]> = match rules.crs {
         Crs::Lonlat => {
             if lo[0] < -180.0 || hi[0] > 180.0 || lo[1] < -90.0 || hi[1] > 90.0 {
@@ -108,7 +162,7 @@ pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<Grid> {
                     (p[0] - lon0).to_radians() * R * phi.cos(),
                     (p[1] - lat0).to_radians() * R,
                 ]
-            })
+            }) as Box<dyn Fn([f64; 2]) -> [f64; 2]>
         }
         Crs::Metres => {
             let o = lo;
@@ -161,7 +215,7 @@ pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<Grid> {
             }
         }
     }
-    Ok(grid)
+    Ok((grid, geo))
 }
 
 fn polygons(g: &Geometry) -> Vec<Polygon> {
@@ -246,7 +300,8 @@ mod tests {
             crs: Crs::Metres,
             ..Default::default()
         };
-        let g = load_geojson(&p, &rules).unwrap();
+        let (g, geo) = load_geojson(&p, &rules).unwrap();
+        assert!(geo.is_none(), "metres have no geographic reference");
         assert_eq!((g.cols, g.rows), (100, 100));
         assert!(g.is_free(1.0, 1.0));
         assert!(!g.is_free(4.2, 4.2), "the shop");
@@ -257,7 +312,7 @@ mod tests {
             shops: ShopRule::Ignore,
             ..rules.clone()
         };
-        assert!(load_geojson(&p, &ignore).unwrap().is_free(4.2, 4.2));
+        assert!(load_geojson(&p, &ignore).unwrap().0.is_free(4.2, 4.2));
         // Degrees are refused as metres the other way round: a metre plan read as lon/lat
         // is fine numerically here, so check a plan far outside ±180.
         std::fs::write(

@@ -43,6 +43,7 @@ pub fn bundled() -> FloorMap {
         source: "bundled:office".into(),
         grid: g,
         landmarks,
+        geo: None,
     }
 }
 

@@ -65,6 +65,7 @@ fn go(a: Args) -> pdr::Result<()> {
         source: PathBuf::from("demo/ilc-B1"),
         grid,
         landmarks: Vec::new(),
+        geo: None,
     };
     let o = Options::default();
     let (start, t0) = pipeline::first_waypoint(&rec)?;

@@ -228,6 +228,9 @@ pub enum OutputFormat {
     /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
     /// rotation about the map's up axis from x (east) to the walking direction.
     Tum,
+    /// GeoJSON: a LineString in WGS84 lon/lat (needs a map with a geographic reference,
+    /// e.g. an ILC floor), the step times in `properties.t_s`.
+    Geojson,
 }
 
 impl OutputFormat {
@@ -239,6 +242,7 @@ impl OutputFormat {
                 .map(|e| e.to_string_lossy().to_lowercase())
             {
                 Some(e) if e == "tum" => OutputFormat::Tum,
+                Some(e) if e == "geojson" => OutputFormat::Geojson,
                 _ => OutputFormat::Csv,
             }
         })
@@ -254,10 +258,34 @@ pub struct Row6 {
     pub std: Option<[f64; 2]>,
 }
 
-/// The trajectory as text in `format`.
-pub fn trajectory_text(rows: &[Row6], format: OutputFormat) -> String {
+/// The trajectory as text in `format`; GeoJSON needs `geo`.
+pub fn trajectory_text(
+    rows: &[Row6],
+    format: OutputFormat,
+    geo: Option<&pdr::map::vector::GeoRef>,
+) -> pdr::Result<String> {
     let mut text = String::new();
     match format {
+        OutputFormat::Geojson => {
+            let geo = geo.ok_or_else(|| {
+                pdr::Error::Usage(
+                    "GeoJSON output needs a map with a geographic reference (an ILC floor folder with geojson_map.json, or a lon/lat GeoJSON plan); write .csv or .tum instead".into(),
+                )
+            })?;
+            let coords: Vec<[f64; 2]> = rows.iter().map(|r| geo.lonlat(r.x, r.y)).collect();
+            let v = serde_json::json!({
+                "type": "FeatureCollection",
+                "features": [{
+                    "type": "Feature",
+                    "geometry": {"type": "LineString", "coordinates": coords},
+                    "properties": {
+                        "name": "pdr trajectory",
+                        "t_s": rows.iter().map(|r| r.t).collect::<Vec<_>>(),
+                    },
+                }],
+            });
+            text = serde_json::to_string(&v).expect("json") + "\n";
+        }
         OutputFormat::Csv => {
             let with_std = rows.first().is_some_and(|r| r.std.is_some());
             text.push_str(if with_std {
@@ -292,7 +320,7 @@ pub fn trajectory_text(rows: &[Row6], format: OutputFormat) -> String {
             }
         }
     }
-    text
+    Ok(text)
 }
 
 #[derive(clap::Args)]
@@ -310,11 +338,12 @@ pub struct Args {
     pub format: crate::InputFormat,
     #[command(flatten)]
     pub opts: TrackOpts,
-    /// Write the trajectory here (default: standard output); `.tum` writes TUM.
+    /// Write the trajectory here (default: standard output); `.tum` writes TUM,
+    /// `.geojson` a GeoJSON LineString in lon/lat.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// The trajectory's format, whatever the extension of -o (--format names the input's).
-    #[arg(long, value_name = "csv|tum")]
+    #[arg(long, value_name = "csv|tum|geojson")]
     pub output_format: Option<OutputFormat>,
     /// Draw the trajectories (filter, SHS) and the ground-truth waypoints on the floor plan
     /// to SVG (needs --map).
@@ -334,6 +363,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let events = a.opts.events_for(&rec, &file_events)?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
+    let mut geo = None;
     let rows: Vec<Row6> = match &a.opts.map {
         None => shs
             .iter()
@@ -353,6 +383,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 .chain(&extra_landmarks)
                 .cloned()
                 .collect();
+            geo = map.geo;
             let pf = a.opts.pf(pdr::filter::Smoothing::Off)?;
             let run = sh.filter(&pipeline::FilterInput {
                 start,
@@ -398,7 +429,7 @@ fn go(a: Args) -> pdr::Result<()> {
         }
     };
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref());
-    let text = trajectory_text(&rows, format);
+    let text = trajectory_text(&rows, format, geo.as_ref())?;
     match &a.output {
         Some(p) => crate::attitude::write_file(p, &text)?,
         None => print!("{text}"),
