@@ -91,8 +91,15 @@ fn particle_filter_on_the_floor_plans() {
         "--json",
         "--plot-cdf",
         cdf.to_str().unwrap(),
+        "--csv",
+        dir.path().join("per.csv").to_str().unwrap(),
+        "--jobs",
+        "2",
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    let per = std::fs::read_to_string(dir.path().join("per.csv")).unwrap();
+    assert_eq!(per.lines().count(), 126, "header + one row per recording");
+    assert!(per.starts_with("name,floor,n,shs_mean"));
     let svg = std::fs::read_to_string(&cdf).unwrap();
     assert!(
         svg.contains("<svg") && svg.contains("PF: median"),

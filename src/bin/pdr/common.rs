@@ -148,3 +148,20 @@ pub fn failures_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
         .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "error": e.to_string()}))
         .collect()
 }
+
+/// A progress bar for a batch of `n` recordings on stderr, drawn only when stderr is a
+/// terminal (quiet when piped or in CI).
+pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() || n < 2 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(n as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    pb
+}

@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::eval::{Stats, distance, steps as step_eval};
@@ -22,7 +23,7 @@ pub enum EvalCommand {
     /// direction of motion (e.g. the motion capture of the attitude data).
     Headings(HeadingsArgs),
     /// Trajectories against ground-truth waypoints (e.g. the ILC traces).
-    Track(crate::track::EvalArgs),
+    Track(Box<crate::track::EvalArgs>),
     /// Detected events against the true ones (e.g. simulated walks).
     Events(crate::events::EvalArgs),
 }
@@ -166,7 +167,8 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Distance(a) => a.common.jobs,
         EvalCommand::Attitude(a) => a.jobs,
         EvalCommand::Headings(_) => None,
-        EvalCommand::Track(_) | EvalCommand::Events(_) => None,
+        EvalCommand::Track(a) => a.jobs,
+        EvalCommand::Events(a) => a.jobs,
     };
     if let Some(j) = jobs {
         let _ = rayon::ThreadPoolBuilder::new()
@@ -178,7 +180,7 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Distance(a) => dist(a),
         EvalCommand::Attitude(a) => crate::eval_attitude::run(a),
         EvalCommand::Headings(a) => crate::eval_attitude::headings(a),
-        EvalCommand::Track(a) => crate::track::eval(a),
+        EvalCommand::Track(a) => crate::track::eval(*a),
         EvalCommand::Events(a) => crate::events::eval(a),
     }
 }
@@ -238,6 +240,7 @@ fn steps(a: StepsArgs) -> u8 {
     let paths = crate::common::expand(&a.common.paths);
     let results: Vec<Result<StepRow, pdr::Error>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             let truth = rec.truth.steps.as_deref().ok_or_else(|| {
@@ -423,6 +426,7 @@ fn dist(a: DistanceArgs) -> u8 {
     let paths = crate::common::expand(&a.common.paths);
     let results: Vec<Result<DistRow, pdr::Error>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             let truth = rec.truth.distance_m.ok_or_else(|| {

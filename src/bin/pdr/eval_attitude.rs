@@ -1,6 +1,7 @@
 //! `pdr eval attitude REC...`: pdr's EKF and the phone's rotation vector against a
 //! reference orientation.
 
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::attitude::{self, quat};
@@ -58,6 +59,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
     let paths = crate::common::expand(&a.paths);
     let results: Vec<pdr::Result<Row>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .enumerate()
         .map(|(k, p)| {
             let rec = pdr::io::read(p, a.format.0)?;
@@ -247,6 +249,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
         let paths = crate::common::expand(&a.paths);
         let results: Vec<pdr::Result<HeadingRow>> = paths
             .par_iter()
+            .progress_with(crate::common::progress(paths.len(), "recordings"))
             .map(|p| {
                 let rec = pdr::io::read(p, a.format.0)?;
                 let reference = rec.truth.orientation.clone().ok_or_else(|| {

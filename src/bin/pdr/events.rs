@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::events::{Event, WatchClock, Wrist};
@@ -121,6 +122,9 @@ pub struct EvalArgs {
     /// Matching tolerance, s.
     #[arg(long, default_value_t = 1.0)]
     pub tolerance: f64,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
     #[arg(long)]
     pub json: bool,
 }
@@ -144,6 +148,7 @@ pub fn eval(a: EvalArgs) -> u8 {
     let paths = crate::common::expand(&a.paths);
     let results: Vec<pdr::Result<Row>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.format.0)?;
             let d = detect(&rec, &a.opts)?;

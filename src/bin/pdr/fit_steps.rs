@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::steps::LengthModel;
@@ -53,6 +54,7 @@ pub fn run(a: Args) -> u8 {
     let paths = crate::common::expand(&a.paths);
     let results: Vec<Result<FitWalk, pdr::Error>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.format.0)?;
             let d = rec

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::eval::Stats;
@@ -474,6 +475,13 @@ pub struct EvalArgs {
     /// Draw the pooled error CDF of each method (SHS, filter, smoothed) to SVG.
     #[arg(long, value_name = "FILE.svg")]
     pub plot_cdf: Option<PathBuf>,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (name, floor, n, and mean/median/p75/p90/max
+    /// per method) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
     /// Draw each recording's trajectories (filter, SHS) and waypoints on its floor plan,
     /// one SVG per recording in this folder (created if missing; needs --map).
     #[arg(long, value_name = "DIR", requires = "map")]
@@ -544,6 +552,7 @@ pub fn eval(a: EvalArgs) -> u8 {
     };
     let results: Vec<pdr::Result<Row>> = paths
         .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.format.0)?;
             let wps = rec.truth.waypoints.clone().unwrap_or_default();
@@ -695,6 +704,37 @@ pub fn eval(a: EvalArgs) -> u8 {
                 eprintln!("{e}");
                 return 2;
             }
+        }
+    }
+    if let Some(out) = &a.csv {
+        let mut text = String::from("name,floor,n");
+        for (k, _) in METHODS.iter().take(methods) {
+            for q in ["mean", "median", "p75", "p90", "max"] {
+                text.push_str(&format!(",{k}_{q}"));
+            }
+        }
+        text.push('\n');
+        for r in &rows {
+            let n = r.errors.first().map(|e| e.len()).unwrap_or(0);
+            text.push_str(&format!(
+                "{},{},{n}",
+                r.name,
+                r.floor.as_deref().unwrap_or("")
+            ));
+            for (k, _) in METHODS.iter().take(methods) {
+                match r.stats.get(k) {
+                    Some(s) => text.push_str(&format!(
+                        ",{:.3},{:.3},{:.3},{:.3},{:.3}",
+                        s.mean, s.median, s.p75, s.p90, s.max
+                    )),
+                    None => text.push_str(",,,,,"),
+                }
+            }
+            text.push('\n');
+        }
+        if let Err(e) = crate::attitude::write_file(out, &text) {
+            eprintln!("{e}");
+            return 2;
         }
     }
     let recoveries: usize = rows.iter().map(|r| r.recoveries).sum();
