@@ -356,3 +356,63 @@ fn new_commands_report_bad_input() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("waypoints"), "{}", r.stderr);
 }
+
+#[test]
+fn simulate_events_and_outputs_report_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("walk");
+    // Out-of-range minutes, an unknown settings key (at its line), a bad route point.
+    let r = common::pdr(&["simulate", "--minutes", "0", "-o", out.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--minutes"), "{}", r.stderr);
+    let s = d.join("sim.toml");
+    std::fs::write(&s, "cadence_hz = 1.7\nstride = 2\n").unwrap();
+    let r = common::pdr(&[
+        "simulate",
+        "--settings",
+        s.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("sim.toml:2"), "{}", r.stderr);
+    let r = common::pdr(&[
+        "simulate",
+        "--route",
+        "2,10;here",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("'here'"), "{}", r.stderr);
+    // Events: a missing recording, a bad --watch-offset, a batch with one broken folder.
+    let r = common::pdr(&["events", d.join("nothing").to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("no such file"), "{}", r.stderr);
+    let r = common::pdr(&["simulate", "--minutes", "1", "-o", out.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = common::pdr(&["events", out.to_str().unwrap(), "--watch-offset", "soon"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--watch-offset"), "{}", r.stderr);
+    let broken = d.join("broken");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(
+        broken.join("phone.csv"),
+        "t,ax,ay,az\n0,0,0,9.8\n0.01,0,zero,9.8\n",
+    )
+    .unwrap();
+    let r = common::pdr(&[
+        "eval",
+        "events",
+        out.to_str().unwrap(),
+        broken.to_str().unwrap(),
+    ]);
+    assert_ne!(r.code, 0, "one recording failed");
+    assert!(r.stderr.contains("phone.csv:3"), "{}", r.stderr);
+    assert!(
+        r.stdout.contains("door"),
+        "the good one is still reported: {}",
+        r.stdout
+    );
+}
