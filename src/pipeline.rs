@@ -84,6 +84,9 @@ pub struct StepsAndHeadings {
     pub steps: Vec<Step>,
     pub headings: Vec<Option<f64>>,
     pub notes: Vec<String>,
+    /// The attitude the headings came from (body → map-north ENU), for reports.
+    pub attitude_t: Vec<f64>,
+    pub attitude_q: Vec<UnitQuaternion<f64>>,
 }
 
 pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
@@ -122,6 +125,8 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
         steps,
         headings,
         notes,
+        attitude_t: t_att,
+        attitude_q: q_att,
     })
 }
 
@@ -167,6 +172,7 @@ impl StepsAndHeadings {
             std_y: e.std_y,
         };
         let mut particle_steps = 0usize;
+        let mut snapshots: Vec<Vec<[f32; 2]>> = Vec::new();
         let mut events = input.events.iter().peekable();
         let (mut used, mut ignored) = (0, Vec::new());
         let mut apply = |f: &mut crate::filter::ParticleFilter, e: &Event| {
@@ -200,6 +206,16 @@ impl StepsAndHeadings {
             let offset = f.particles().iter().map(|p| p.offset).sum::<f64>() / n;
             out.push(point(s.t.max(t0), heading + offset, &e));
             smoothed.extend(f.take_smoothed());
+            if input.snapshot > 0 {
+                let ps = f.particles();
+                let every = ps.len().div_ceil(input.snapshot).max(1);
+                snapshots.push(
+                    ps.iter()
+                        .step_by(every)
+                        .map(|p| [p.x as f32, p.y as f32])
+                        .collect(),
+                );
+            }
         }
         for e in events {
             apply(&mut f, e);
@@ -225,6 +241,7 @@ impl StepsAndHeadings {
             events_used: used,
             events_ignored: ignored,
             mean_particles,
+            snapshots,
         })
     }
 }
@@ -238,6 +255,8 @@ pub struct FilterInput<'a> {
     pub landmarks: &'a [crate::map::Landmark],
     pub events: &'a [Event],
     pub pf: &'a crate::filter::PfSettings,
+    /// Keep up to this many particles' positions per step (for reports); 0: none.
+    pub snapshot: usize,
 }
 
 /// What [`StepsAndHeadings::filter`] produced.
@@ -260,6 +279,9 @@ pub struct FilterRun {
     pub events_ignored: Vec<String>,
     /// Particles per step, on average (less than the maximum with KLD-sampling).
     pub mean_particles: f64,
+    /// Per step (point k + 1 of `track`), a subsample of the particles' positions, when
+    /// asked for.
+    pub snapshots: Vec<Vec<[f32; 2]>>,
 }
 
 impl FilterRun {

@@ -4,6 +4,7 @@
 pub mod cdf;
 pub mod floor;
 pub mod headings;
+pub mod html;
 pub mod sphere;
 pub mod step_stages;
 

@@ -79,6 +79,7 @@ fn go(a: Args) -> pdr::Result<()> {
         landmarks: &[],
         events: &[],
         pf: &Default::default(),
+        snapshot: 0,
     })?;
     let pf_pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
     let stats = |e: Vec<pdr::eval::track::WaypointError>| {

@@ -13,6 +13,7 @@ mod events;
 mod fit_steps;
 mod info;
 mod map;
+mod report;
 mod simulate;
 mod steps;
 mod track;
@@ -59,6 +60,9 @@ enum Command {
     Map(map::Args),
     /// Detect events (still, door, turns, stairs) from the sensors; CSV t,type,confidence.
     Events(events::Args),
+    /// Track a walk and write one self-contained HTML report (trajectory with the particle
+    /// cloud, errors, step detection, attitude).
+    Report(report::Args),
     /// Simulate a walk (phone in front, watch on the wrist) with exact ground truth.
     Simulate(simulate::Args),
     /// Evaluate against ground truth: steps, distance, attitude, headings, track.
@@ -84,6 +88,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Map(a) => map::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Report(a) => report::run(a),
         Command::Events(a) => events::run(a),
         Command::Track(a) => track::run(a),
         Command::Eval(c) => eval::run(c),

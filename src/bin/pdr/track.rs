@@ -84,7 +84,7 @@ pub struct TrackOpts {
 }
 
 impl TrackOpts {
-    fn options(&self) -> pdr::Result<Options> {
+    pub fn options(&self) -> pdr::Result<Options> {
         if self.map.is_none() && !self.no_map {
             return Err(pdr::Error::Usage(
                 "give the floor plan with --map SPEC (or --map auto for an ILC trace), or --no-map for the step-and-heading trajectory alone".into(),
@@ -108,7 +108,7 @@ impl TrackOpts {
 
     /// The filter settings: --particles, --seed, then the settings file, then --smooth
     /// (`smoothing` when neither says).
-    fn pf(&self, smoothing: pdr::filter::Smoothing) -> pdr::Result<pdr::filter::PfSettings> {
+    pub fn pf(&self, smoothing: pdr::filter::Smoothing) -> pdr::Result<pdr::filter::PfSettings> {
         let base = pdr::filter::PfSettings {
             particles: self.particles,
             seed: self.seed,
@@ -127,7 +127,7 @@ impl TrackOpts {
     }
 
     /// The filter's start, the SHS's start point, and the start time.
-    fn start(&self, rec: &pdr::Recording) -> pdr::Result<(Start, [f64; 2], f64)> {
+    pub fn start(&self, rec: &pdr::Recording) -> pdr::Result<(Start, [f64; 2], f64)> {
         let t_first = rec
             .stream(pdr::SensorKind::Accelerometer)
             .and_then(|s| s.t.first().copied())
@@ -173,7 +173,7 @@ impl TrackOpts {
 
     /// The events of one recording: from its truth, the detectors, or the events file
     /// (`file`, read once by [`TrackOpts::events`]).
-    fn events_for(
+    pub fn events_for(
         &self,
         rec: &pdr::Recording,
         file: &[pdr::events::Event],
@@ -201,7 +201,7 @@ impl TrackOpts {
         }
     }
 
-    fn events(&self) -> pdr::Result<(Vec<pdr::events::Event>, Vec<pdr::map::Landmark>)> {
+    pub fn events(&self) -> pdr::Result<(Vec<pdr::events::Event>, Vec<pdr::map::Landmark>)> {
         let events = match &self.events {
             Some(_) if self.events_per_recording() => Vec::new(),
             Some(p) => {
@@ -393,6 +393,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 landmarks: &landmarks,
                 events: &events,
                 pf: &pf,
+                snapshot: 0,
             })?;
             note_walls(&run);
             if a.opts.events.is_some() {
@@ -584,6 +585,7 @@ pub fn eval(a: EvalArgs) -> u8 {
                     landmarks: &landmarks,
                     events: &events,
                     pf,
+                    snapshot: 0,
                 })?;
                 let score = |t: &[pipeline::FilterPoint]| {
                     let pts: Vec<_> = t.iter().map(|p| p.track_point()).collect();

@@ -1,0 +1,57 @@
+//! The HTML report: self-contained, with the floor plan, the slider's data and the tables.
+//! (`.ci/browser` opens it in headless Chromium.)
+
+mod common;
+use common::{data, pdr};
+
+#[test]
+fn report_is_one_self_contained_page() {
+    let rec = data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.html");
+    let r = pdr(&[
+        "report",
+        rec.to_str().unwrap(),
+        "--map",
+        "auto",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    for needle in [
+        "data:image/png;base64,",
+        "id=\"step\"",
+        "\"snapshots\"",
+        "Errors at the waypoints",
+        "particle filter",
+        "Error CDF",
+        "Step detection",
+        "Attitude",
+        "pdr 0.",
+        "filter settings",
+    ] {
+        assert!(html.contains(needle), "missing {needle}");
+    }
+    // Nothing to fetch: the only URL is the SVG namespace.
+    let urls = html.matches("http").count();
+    let ns = html.matches("http://www.w3.org/2000/svg").count();
+    assert_eq!(urls, ns, "the report must not load anything");
+    // The slider has one snapshot per step.
+    let v: serde_json::Value = {
+        let a = html
+            .find("<script id=\"data\" type=\"application/json\">")
+            .unwrap();
+        let s = &html[a..];
+        let b = s.find('>').unwrap() + 1;
+        let e = s.find("</script>").unwrap();
+        serde_json::from_str(&s[b..e]).unwrap()
+    };
+    let n = v["snapshots"].as_array().unwrap().len();
+    assert!(n > 50 && n == v["track"].as_array().unwrap().len(), "{n}");
+    // A report needs a map.
+    let r = pdr(&["report", rec.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--map"), "{}", r.stderr);
+}
