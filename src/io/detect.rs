@@ -4,6 +4,7 @@
 //!   with Senslogs `*.txt` files → `senslogs`; with `phone.csv` → `folder`; with SensorLog
 //!   CSVs → `sensorlog`;
 //! - a SensorLog header (`loggingTime(txt)`, `…Timestamp_sinceReboot(s)`) → `sensorlog`;
+//! - a phyphox header (`"Time (s)",...`) → `phyphox` (also a folder of such CSVs);
 //! - a file inside such a folder → that folder's format (the whole folder is read);
 //! - a JSON object with `linear_acceleration` → `sle`;
 //! - lines `<unix ms>\tTYPE_...` or a `#\tstartTime` header → `ilc`;
@@ -30,6 +31,9 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
         if !super::sensorlog::files_in(path).is_empty() {
             return Ok(Format::Sensorlog);
+        }
+        if !super::phyphox::files_in(path).is_empty() {
+            return Ok(Format::Phyphox);
         }
         return Err(Error::invalid(
             path,
@@ -96,6 +100,9 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
         if super::sensorlog::is_header(s) {
             return Ok(Format::Sensorlog);
         }
+        if super::phyphox::is_header(s) {
+            return Ok(Format::Phyphox);
+        }
         let first = s
             .split([',', ';', '\t'])
             .next()
@@ -115,6 +122,6 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
     }
     Err(Error::invalid(
         path,
-        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog)",
+        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox)",
     ))
 }

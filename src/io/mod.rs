@@ -12,6 +12,7 @@
 //! | `ilc` | Indoor Location Competition 2.0 trace | accelerometer, gyroscope, magnetometer (+uncalibrated), rotation vector | waypoints |
 //! | `csv` | pdr's generic CSV with a header | whatever columns it names | — |
 //! | `sensorlog` | SensorLog (iOS/watchOS) wide CSV, or a folder of them (phone + watch) | accelerometer (g → m/s², sign flipped), gyroscope, magnetometer (calibrated if present), rotation vector (north frames), pressure (kPa) | — |
+//! | `phyphox` | phyphox export CSV (`"Time (s)","Acceleration x (m/s^2)",...`; comma, tab, or semicolon with decimal commas), or a folder of them | accelerometer, linear acceleration, gyroscope, magnetometer, pressure | — |
 //! | `folder` | pdr's recording folder (`pdr simulate`): `phone.csv`, `watch.csv` | per device, as in `csv` | steps, positions (as waypoints), events |
 
 pub mod csv;
@@ -19,6 +20,7 @@ pub mod detect;
 pub mod folder;
 pub mod ilc;
 pub mod oxford;
+pub mod phyphox;
 pub mod senslogs;
 pub mod sensorlog;
 pub mod sle;
@@ -44,10 +46,11 @@ pub enum Format {
     Csv,
     Folder,
     Sensorlog,
+    Phyphox,
 }
 
 impl Format {
-    pub const ALL: [Format; 7] = [
+    pub const ALL: [Format; 8] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
@@ -55,6 +58,7 @@ impl Format {
         Format::Csv,
         Format::Folder,
         Format::Sensorlog,
+        Format::Phyphox,
     ];
 
     pub fn name(self) -> &'static str {
@@ -66,6 +70,7 @@ impl Format {
             Format::Csv => "csv",
             Format::Folder => "folder",
             Format::Sensorlog => "sensorlog",
+            Format::Phyphox => "phyphox",
         }
     }
 }
@@ -118,6 +123,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Format::Csv => csv::read(path),
         Format::Folder => folder::read(path),
         Format::Sensorlog => sensorlog::read(path),
+        Format::Phyphox => phyphox::read(path),
     }
 }
 
@@ -139,6 +145,13 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
             let mut rec = Recording::new(name, Format::Sensorlog);
             rec.devices.push(d);
             rec.notes = notes;
+            Ok(rec)
+        }
+        Format::Phyphox => {
+            let mut rec = Recording::new(name, Format::Phyphox);
+            let mut dev = crate::recording::Device::new("phone");
+            dev.streams = phyphox::parse(name, &data, &mut rec.notes)?;
+            rec.devices.push(dev);
             Ok(rec)
         }
         Format::Senslogs | Format::Folder => Err(Error::invalid(
