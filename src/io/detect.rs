@@ -5,6 +5,8 @@
 //!   CSVs → `sensorlog`;
 //! - a SensorLog header (`loggingTime(txt)`, `…Timestamp_sinceReboot(s)`) → `sensorlog`;
 //! - a phyphox header (`"Time (s)",...`) → `phyphox` (also a folder of such CSVs);
+//! - a zip or folder with Sensor Logger's `Accelerometer.csv` / `TotalAcceleration.csv`
+//!   (`time,seconds_elapsed,...`) → `sensorlogger`;
 //! - a file inside such a folder → that folder's format (the whole folder is read);
 //! - a JSON object with `linear_acceleration` → `sle`;
 //! - lines `<unix ms>\tTYPE_...` or a `#\tstartTime` header → `ilc`;
@@ -34,6 +36,9 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
         if !super::phyphox::files_in(path).is_empty() {
             return Ok(Format::Phyphox);
+        }
+        if super::sensorlogger::looks_like(path) {
+            return Ok(Format::Sensorlogger);
         }
         return Err(Error::invalid(
             path,
@@ -66,6 +71,15 @@ pub fn detect(path: &Path) -> Result<Format> {
                 return Ok(Format::Senslogs);
             }
         }
+    }
+    if fname.ends_with(".zip") {
+        if super::sensorlogger::looks_like(path) {
+            return Ok(Format::Sensorlogger);
+        }
+        return Err(Error::invalid(
+            path,
+            "a zip, but not a Sensor Logger export (no Accelerometer.csv or TotalAcceleration.csv with seconds_elapsed)",
+        ));
     }
     let data = text::load(path)?;
     detect_bytes(path, &data)
@@ -122,6 +136,6 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
     }
     Err(Error::invalid(
         path,
-        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox)",
+        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox, sensorlogger)",
     ))
 }

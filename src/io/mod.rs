@@ -13,6 +13,7 @@
 //! | `csv` | pdr's generic CSV with a header | whatever columns it names | — |
 //! | `sensorlog` | SensorLog (iOS/watchOS) wide CSV, or a folder of them (phone + watch) | accelerometer (g → m/s², sign flipped), gyroscope, magnetometer (calibrated if present), rotation vector (north frames), pressure (kPa) | — |
 //! | `phyphox` | phyphox export CSV (`"Time (s)","Acceleration x (m/s^2)",...`; comma, tab, or semicolon with decimal commas), or a folder of them | accelerometer, linear acceleration, gyroscope, magnetometer, pressure | — |
+//! | `sensorlogger` | Sensor Logger zip or folder of per-sensor CSVs (`time` ns, values by name) | accelerometer (TotalAcceleration, or Accelerometer + Gravity with iOS's sign flipped), gyroscope, magnetometer, pressure | — |
 //! | `folder` | pdr's recording folder (`pdr simulate`): `phone.csv`, `watch.csv` | per device, as in `csv` | steps, positions (as waypoints), events |
 
 pub mod csv;
@@ -23,6 +24,7 @@ pub mod oxford;
 pub mod phyphox;
 pub mod senslogs;
 pub mod sensorlog;
+pub mod sensorlogger;
 pub mod sle;
 pub mod table;
 pub mod text;
@@ -47,10 +49,11 @@ pub enum Format {
     Folder,
     Sensorlog,
     Phyphox,
+    Sensorlogger,
 }
 
 impl Format {
-    pub const ALL: [Format; 8] = [
+    pub const ALL: [Format; 9] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
@@ -59,6 +62,7 @@ impl Format {
         Format::Folder,
         Format::Sensorlog,
         Format::Phyphox,
+        Format::Sensorlogger,
     ];
 
     pub fn name(self) -> &'static str {
@@ -71,6 +75,7 @@ impl Format {
             Format::Folder => "folder",
             Format::Sensorlog => "sensorlog",
             Format::Phyphox => "phyphox",
+            Format::Sensorlogger => "sensorlogger",
         }
     }
 }
@@ -124,6 +129,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Format::Folder => folder::read(path),
         Format::Sensorlog => sensorlog::read(path),
         Format::Phyphox => phyphox::read(path),
+        Format::Sensorlogger => sensorlogger::read(path),
     }
 }
 
@@ -154,7 +160,7 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
             rec.devices.push(dev);
             Ok(rec)
         }
-        Format::Senslogs | Format::Folder => Err(Error::invalid(
+        Format::Senslogs | Format::Folder | Format::Sensorlogger => Err(Error::invalid(
             name,
             "this format is a folder; read it from disk",
         )),

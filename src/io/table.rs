@@ -18,9 +18,14 @@ impl Table {
     /// Reads `path` (plain or gzip).
     pub fn read(path: &Path) -> Result<Table> {
         let data = load(path)?;
+        Self::parse(path, &data)
+    }
+
+    /// Parses text already in memory; `path` names it in messages.
+    pub fn parse(path: &Path, data: &[u8]) -> Result<Table> {
         let mut header: Option<Vec<String>> = None;
         let mut rows = Vec::new();
-        for (n, line) in lines(&data) {
+        for (n, line) in lines(data) {
             let text = std::str::from_utf8(line)
                 .map_err(|_| Error::parse(path, n, "not UTF-8 text"))?
                 .trim();
