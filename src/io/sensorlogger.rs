@@ -12,6 +12,7 @@
 //!   the app's "Standardise Units & Frames" was on).
 //! - `Gyroscope.csv` rad/s (same on both platforms), `Magnetometer.csv` µT, `Barometer.csv`
 //!   `pressure` in mbar = hPa.
+//!
 //! Other files (location, orientation, audio, ...) are not read.
 
 use std::collections::HashMap;
