@@ -53,6 +53,9 @@ pub struct HeadingsArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -92,6 +95,9 @@ pub struct AttitudeArgs {
     /// Parallel jobs (default: all cores).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -113,6 +119,9 @@ pub struct Common {
     /// Parallel jobs (default: all cores).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -257,6 +266,10 @@ fn steps(a: StepsArgs) -> u8 {
         })
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
+    if let Err(e) = crate::common::write_rows_csv(a.common.csv.as_deref(), &rows) {
+        eprintln!("{e}");
+        return 2;
+    }
     if let Some(out) = &a.plot {
         let pick = rows.iter().find(|r| {
             a.plot_recording
@@ -453,6 +466,10 @@ fn dist(a: DistanceArgs) -> u8 {
         })
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
+    if let Err(e) = crate::common::write_rows_csv(a.common.csv.as_deref(), &rows) {
+        eprintln!("{e}");
+        return 2;
+    }
     let stats = |rs: &[&DistRow]| {
         Stats::of(
             &rs.iter()

@@ -141,6 +141,10 @@ pub fn run(a: AttitudeArgs) -> u8 {
         })
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
+    if let Err(e) = crate::common::write_rows_csv(a.csv.as_deref(), &rows) {
+        eprintln!("{e}");
+        return 2;
+    }
     let mean_of = |f: &dyn Fn(&Row) -> Option<f64>| {
         let v: Vec<f64> = rows.iter().filter_map(f).collect();
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
@@ -278,6 +282,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
             })
             .collect();
         let (rows, failures) = crate::common::partition(&paths, results);
+        crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;
         Ok((rows, failures, paths.len()))
     })();
     let (rows, failures, total) = match res {

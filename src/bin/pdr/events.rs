@@ -125,6 +125,9 @@ pub struct EvalArgs {
     /// Parallel jobs (default: all cores).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -197,6 +200,10 @@ pub fn eval(a: EvalArgs) -> u8 {
         })
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
+    if let Err(e) = crate::common::write_rows_csv(a.csv.as_deref(), &rows) {
+        eprintln!("{e}");
+        return 2;
+    }
     let mut pooled: std::collections::BTreeMap<String, Counts> = Default::default();
     for r in &rows {
         for (k, c) in &r.per_type {
