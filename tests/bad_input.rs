@@ -407,8 +407,17 @@ fn simulate_events_and_outputs_report_bad_input() {
         "events",
         out.to_str().unwrap(),
         broken.to_str().unwrap(),
+        "--csv",
+        d.join("events.csv").to_str().unwrap(),
     ]);
-    assert_ne!(r.code, 0, "one recording failed");
+    assert_eq!(r.code, 1, "one of two recordings failed");
+    let rows = std::fs::read_to_string(d.join("events.csv")).unwrap();
+    assert_eq!(
+        rows.lines().count(),
+        2,
+        "header + the good recording: {rows}"
+    );
+    assert!(rows.starts_with("minutes,name,"), "{rows}");
     assert!(r.stderr.contains("phone.csv:3"), "{}", r.stderr);
     assert!(
         r.stdout.contains("door"),
