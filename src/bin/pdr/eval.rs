@@ -56,6 +56,9 @@ pub struct HeadingsArgs {
     /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -175,7 +178,7 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Steps(a) => a.common.jobs,
         EvalCommand::Distance(a) => a.common.jobs,
         EvalCommand::Attitude(a) => a.jobs,
-        EvalCommand::Headings(_) => None,
+        EvalCommand::Headings(a) => a.jobs,
         EvalCommand::Track(a) => a.jobs,
         EvalCommand::Events(a) => a.jobs,
     };
