@@ -50,6 +50,36 @@ fn report_is_one_self_contained_page() {
     };
     let n = v["snapshots"].as_array().unwrap().len();
     assert!(n > 50 && n == v["track"].as_array().unwrap().len(), "{n}");
+    // A recording with a reference orientation gets the attitude error section (the map is
+    // any floor here); a bad --window is refused.
+    let att = data().join("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let floor = data().join("ilc/site1/B1");
+    let r = pdr(&[
+        "report",
+        att.to_str().unwrap(),
+        "--map",
+        floor.to_str().unwrap(),
+        "--start",
+        "100,100",
+        "--window",
+        "20:30",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.contains("Attitude error against the reference"));
+    assert!(html.contains("Step detection, 20.0–30.0 s"));
+    let r = pdr(&[
+        "report",
+        rec.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--window",
+        "30:20",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--window"), "{}", r.stderr);
     // A report needs a map.
     let r = pdr(&["report", rec.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(r.code, 2);

@@ -35,10 +35,15 @@ pub struct ReportInput<'a> {
     pub events: Vec<(f64, String, f64, f64)>,
     /// Per filter point after the start, a subsample of the particles.
     pub snapshots: &'a [Vec<[f32; 2]>],
-    /// Step detection over a window: the acceleration magnitude and the detected steps.
-    pub step_window: (Vec<(f64, f64)>, Vec<f64>),
+    /// The step detector's stages over a window, as an SVG drawing (thesis Fig. 3-1).
+    pub step_stages: String,
+    /// The window, s since the first sample.
+    pub step_window_s: (f64, f64),
     /// Attitude over time: yaw, pitch, roll in degrees.
     pub attitude: Vec<Series>,
+    /// When the recording has a reference orientation: pdr's angle and heading errors over
+    /// time (degrees) and their summary line.
+    pub attitude_error: Option<(Vec<Series>, String)>,
     /// Evaluation rows (name, stats) and error CDFs (name, errors).
     pub tables: Vec<(String, Stats)>,
     pub cdf: Vec<(String, Vec<f64>)>,
@@ -367,28 +372,43 @@ pub fn render(r: &ReportInput) -> Result<String> {
             "fraction of waypoints",
         ));
     }
-    html.push_str("<h2>Step detection (a window of the walk)</h2>");
-    html.push_str(&line_chart(
-        900.0,
-        250.0,
-        &[(
-            "|acceleration| (m/s²)".into(),
-            "#1f77b4".into(),
-            r.step_window.0.clone(),
-        )],
-        &r.step_window.1,
-        "time since the first sample (s)",
-        "m/s²",
-    ));
-    html.push_str("<p>Red lines: detected steps.</p><h2>Attitude</h2>");
+    let _ = write!(
+        html,
+        "<h2>Step detection, {:.1}–{:.1} s (the detector's stages)</h2>",
+        r.step_window_s.0, r.step_window_s.1
+    );
+    // The drawing without its XML prolog, inline.
+    let stages = r
+        .step_stages
+        .find("<svg")
+        .map(|i| &r.step_stages[i..])
+        .unwrap_or("");
+    html.push_str("<div style=\"max-width:100%;overflow-x:auto\">");
+    html.push_str(stages);
+    html.push_str("</div><h2>Attitude</h2>");
     html.push_str(&line_chart(
         900.0,
         300.0,
         &r.attitude,
         &[],
-        "time (s)",
+        "time since the first sample (s)",
         "degrees",
     ));
+    if let Some((series, summary)) = &r.attitude_error {
+        let _ = write!(
+            html,
+            "<h3>Attitude error against the reference</h3><p>{}</p>",
+            esc(summary)
+        );
+        html.push_str(&line_chart(
+            900.0,
+            250.0,
+            series,
+            &[],
+            "time since the first sample (s)",
+            "degrees",
+        ));
+    }
     let _ = write!(
         html,
         "<script id=\"data\" type=\"application/json\">{}</script><script>\n{}\n</script></body></html>\n",

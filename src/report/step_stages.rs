@@ -22,6 +22,52 @@ pub fn plot_step_stages(
     window: (f64, f64),
     t_origin: f64,
 ) -> Result<()> {
+    let root = SVGBackend::new(path, (1400, 1000)).into_drawing_area();
+    draw(root, path, title, trace, detected, truth, window, t_origin)
+}
+
+/// The same drawing as an SVG string (for the HTML report), `size` in pixels.
+#[allow(clippy::too_many_arguments)]
+pub fn step_stages_svg(
+    size: (u32, u32),
+    title: &str,
+    trace: &Trace,
+    detected: &[f64],
+    truth: Option<&[f64]>,
+    window: (f64, f64),
+    t_origin: f64,
+) -> Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        draw(
+            root,
+            Path::new("report"),
+            title,
+            trace,
+            detected,
+            truth,
+            window,
+            t_origin,
+        )?;
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    path: &Path,
+    title: &str,
+    trace: &Trace,
+    detected: &[f64],
+    truth: Option<&[f64]>,
+    window: (f64, f64),
+    t_origin: f64,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let fail =
         |e: &dyn std::fmt::Display| Error::invalid(path, format!("cannot draw the plot: {e}"));
     let (t0, t1) = window;
@@ -55,7 +101,6 @@ pub fn plot_step_stages(
         }
     };
 
-    let root = SVGBackend::new(path, (1400, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let root = root
         .titled(title, ("sans-serif", 22))

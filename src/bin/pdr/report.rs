@@ -25,6 +25,10 @@ pub struct Args {
     /// The report file.
     #[arg(short, long, value_name = "FILE.html", default_value = "report.html")]
     pub output: PathBuf,
+    /// The step-detection window, START:END in seconds since the first sample (default:
+    /// 12 s from the middle of the walk).
+    #[arg(long, value_name = "START:END")]
+    pub window: Option<String>,
 }
 
 pub fn run(a: Args) -> u8 {
@@ -101,23 +105,73 @@ fn go(a: Args) -> pdr::Result<()> {
             (e.t, e.kind.clone(), x, y)
         })
         .collect();
-    // A 10 s window of step detection from the middle of the walk.
-    let acc = rec.require(pdr::SensorKind::Accelerometer)?;
     // Charts count seconds from the recording's first sample.
+    let acc = rec.require(pdr::SensorKind::Accelerometer)?;
     let ts = acc.t[0];
-    let tm = 0.5 * (acc.t[0] + acc.t[acc.len() - 1]);
-    let window: Vec<(f64, f64)> = acc
-        .rows()
-        .filter(|(t, _)| (tm - 5.0..tm + 5.0).contains(t))
-        .map(|(t, v)| (t - ts, (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()))
-        .collect();
-    let marks: Vec<f64> = sh
-        .steps
-        .iter()
-        .map(|s| s.t)
-        .filter(|t| (tm - 5.0..tm + 5.0).contains(t))
-        .map(|t| t - ts)
-        .collect();
+    let mut d = pdr::steps::StepDetector::new(o.detector.clone())?.with_trace();
+    let mut steps = Vec::new();
+    for i in 0..acc.len() {
+        let r = acc.row(i);
+        d.push(acc.t[i], [r[0], r[1], r[2]], &mut steps);
+    }
+    d.finish(&mut steps);
+    let trace = d.take_trace().expect("trace was requested");
+    let det: Vec<f64> = steps.iter().map(|s| s.t).collect();
+    let (w0, w1) = match &a.window {
+        Some(w) => {
+            let bad = || {
+                pdr::Error::Usage(format!(
+                    "--window wants START:END in seconds since the first sample, e.g. 10:22; got '{w}'"
+                ))
+            };
+            let (s, e) = w.split_once(':').ok_or_else(bad)?;
+            let s: f64 = s.trim().parse().map_err(|_| bad())?;
+            let e: f64 = e.trim().parse().map_err(|_| bad())?;
+            if e <= s {
+                return Err(bad());
+            }
+            (s, e)
+        }
+        None => {
+            let mid = 0.5 * (acc.t[acc.len() - 1] - ts);
+            ((mid - 6.0).max(0.0), mid + 6.0)
+        }
+    };
+    let stages = pdr::report::step_stages::step_stages_svg(
+        (1000, 700),
+        &format!("{} detected steps in all", det.len()),
+        &trace,
+        &det,
+        rec.truth.steps.as_deref(),
+        (ts + w0, ts + w1),
+        ts,
+    )?;
+    // The attitude's error, when the recording has a reference orientation.
+    let attitude_error = rec.truth.orientation.as_ref().map(|reference| {
+        let e = pdr::eval::attitude::errors(
+            &sh.attitude_t,
+            &sh.attitude_q,
+            reference,
+            &nalgebra::UnitQuaternion::identity(),
+            5.0,
+        );
+        let every = e.t.len().div_ceil(3000).max(1);
+        let pick = |v: &[f64]| -> Vec<(f64, f64)> {
+            e.t.iter().zip(v).step_by(every).map(|(t, x)| (t - ts, *x)).collect()
+        };
+        (
+            vec![
+                ("angle error".to_string(), "#d62728".to_string(), pick(&e.angle_deg)),
+                ("heading error".to_string(), "#1f77b4".to_string(), pick(&e.yaw_deg)),
+            ],
+            format!(
+                "mean angle error {:.2}°, mean heading error {:.2}° over {} reference frames (the first 5 s left out; the map's north is the reference's)",
+                pdr::eval::Stats::of(&e.angle_deg).mean,
+                pdr::eval::Stats::of(&e.yaw_deg.iter().map(|x| x.abs()).collect::<Vec<_>>()).mean,
+                e.t.len()
+            ),
+        )
+    });
     // Attitude, at most ~3000 points.
     let every = sh.attitude_t.len().div_ceil(3000).max(1);
     let mut yaw = Vec::new();
@@ -189,8 +243,10 @@ fn go(a: Args) -> pdr::Result<()> {
         waypoints: &wps,
         events: ev,
         snapshots: &run.snapshots,
-        step_window: (window, marks),
+        step_stages: stages,
+        step_window_s: (w0, w1),
         attitude,
+        attitude_error,
         tables,
         cdf,
     };
