@@ -69,25 +69,7 @@ pub fn is_header(line: &str) -> bool {
 
 /// phyphox CSVs in a folder (sorted).
 pub fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    let mut v: Vec<_> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.to_string_lossy().to_lowercase().ends_with(".csv")
-                && text::load(p)
-                    .ok()
-                    .and_then(|d| {
-                        text::lines(&d)
-                            .next()
-                            .map(|(_, l)| is_header(&String::from_utf8_lossy(l)))
-                    })
-                    .unwrap_or(false)
-        })
-        .collect();
-    v.sort();
-    v
+    text::csv_files_with_header(dir, is_header)
 }
 
 pub fn read(path: &Path) -> Result<Recording> {

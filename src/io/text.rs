@@ -61,6 +61,31 @@ pub fn find_in(dir: &Path, name: &str) -> Option<PathBuf> {
     gz.is_file().then_some(gz)
 }
 
+/// The `.csv` (or `.csv.gz`) files in `dir` whose first line `header` accepts, sorted
+/// (the folder layouts of the phone apps' exports).
+pub fn csv_files_with_header(dir: &Path, header: impl Fn(&str) -> bool) -> Vec<PathBuf> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut v: Vec<_> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let n = p.to_string_lossy().to_lowercase();
+            (n.ends_with(".csv") || n.ends_with(".csv.gz"))
+                && load(p)
+                    .ok()
+                    .and_then(|d| {
+                        lines(&d)
+                            .next()
+                            .map(|(_, l)| header(&String::from_utf8_lossy(l)))
+                    })
+                    .unwrap_or(false)
+        })
+        .collect();
+    v.sort();
+    v
+}
+
 /// Lines of a byte buffer with 1-based numbers; `\r\n` endings are accepted.
 pub fn lines(data: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
     let mut start = 0usize;

@@ -238,6 +238,19 @@ impl Grid {
         (k as f64 - 1.0).max(0.0) * self.cell_x.min(self.cell_y)
     }
 
+    /// The grid as an image, one pixel per cell, row 0 at the top (north up), each kind of
+    /// cell in its colour: `[free, obstacle, outside]` RGBA.
+    pub fn to_rgba(&self, colours: [[u8; 4]; 3]) -> image::RgbaImage {
+        let mut img = image::RgbaImage::new(self.cols as u32, self.rows as u32);
+        for r in 0..self.rows {
+            for c in 0..self.cols {
+                let px = colours[self.get(c, r) as usize];
+                img.put_pixel(c as u32, (self.rows - 1 - r) as u32, image::Rgba(px));
+            }
+        }
+        img
+    }
+
     /// Free cells' share of the grid.
     pub fn free_fraction(&self) -> f64 {
         self.cells.iter().filter(|&&c| c == Cell::Free).count() as f64

@@ -201,17 +201,9 @@ pub fn load_ilc_floor(dir: &Path) -> Result<FloorMap> {
 /// `--map dir/<stem>.toml` reads it back cell for cell.
 pub fn save(map: &FloorMap, dir: &Path, stem: &str) -> Result<PathBuf> {
     let g = &map.grid;
-    let mut img = image::RgbaImage::new(g.cols as u32, g.rows as u32);
-    for r in 0..g.rows {
-        for c in 0..g.cols {
-            let px = match g.get(c, r) {
-                super::Cell::Free => [255, 255, 255, 255],
-                super::Cell::Obstacle => [195, 235, 245, 255],
-                super::Cell::Outside => [0, 0, 0, 0],
-            };
-            img.put_pixel(c as u32, (g.rows - 1 - r) as u32, image::Rgba(px));
-        }
-    }
+    // Read back by the ILC rule B defaults: white walkable, shop fill obstacle, transparent
+    // outside.
+    let img = g.to_rgba([[255, 255, 255, 255], [195, 235, 245, 255], [0, 0, 0, 0]]);
     let png = dir.join(format!("{stem}.png"));
     img.save(&png)
         .map_err(|e| Error::invalid(&png, format!("cannot write the image: {e}")))?;

@@ -325,5 +325,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("crs"), "{e}");
+        // Broken JSON, and a collection without a floor outline: named, no panic.
+        std::fs::write(&p, "{\"type\": \"FeatureCollection\", \"features\": [").unwrap();
+        let e = load_geojson(&p, &VectorRules::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("plan.geojson") && e.contains("not GeoJSON"),
+            "{e}"
+        );
+        std::fs::write(
+            &p,
+            r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},
+              "geometry":{"type":"Polygon","coordinates":[[[0,0],[1,0],[1,1],[0,0]]]}}]}"#,
+        )
+        .unwrap();
+        let e = load_geojson(&p, &VectorRules::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no floor outline"), "{e}");
     }
 }

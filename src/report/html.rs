@@ -14,7 +14,7 @@ use base64::Engine as _;
 
 use crate::error::{Error, Result};
 use crate::eval::Stats;
-use crate::map::{Cell, FloorMap};
+use crate::map::FloorMap;
 use crate::recording::Waypoint;
 
 /// A time series for a chart: label, CSS colour, points.
@@ -58,18 +58,11 @@ fn esc(s: &str) -> String {
 
 /// The floor plan as a PNG data URI (free white, obstacles blue, outside grey).
 fn floor_png(map: &FloorMap) -> Result<String> {
-    let g = &map.grid;
-    let mut img = image::RgbaImage::new(g.cols as u32, g.rows as u32);
-    for r in 0..g.rows {
-        for c in 0..g.cols {
-            let px = match g.get(c, r) {
-                Cell::Free => [255, 255, 255, 255],
-                Cell::Obstacle => [120, 168, 200, 255],
-                Cell::Outside => [225, 225, 225, 255],
-            };
-            img.put_pixel(c as u32, (g.rows - 1 - r) as u32, image::Rgba(px));
-        }
-    }
+    let img = map.grid.to_rgba([
+        [255, 255, 255, 255],
+        [120, 168, 200, 255],
+        [225, 225, 225, 255],
+    ]);
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),

@@ -224,3 +224,19 @@ pub fn write_rows_csv<T: serde::Serialize>(path: Option<&Path>, rows: &[T]) -> R
     }
     crate::attitude::write_file(path, &text)
 }
+
+/// A `START:END` window in seconds (`flag` names the option in the message).
+pub fn parse_window(w: &str, flag: &str) -> Result<(f64, f64), Error> {
+    let bad = || {
+        Error::Usage(format!(
+            "{flag} wants START:END in seconds since the first sample, e.g. 10:22; got '{w}'"
+        ))
+    };
+    let (s, e) = w.split_once(':').ok_or_else(bad)?;
+    let s: f64 = s.trim().parse().map_err(|_| bad())?;
+    let e: f64 = e.trim().parse().map_err(|_| bad())?;
+    if e <= s {
+        return Err(bad());
+    }
+    Ok((s, e))
+}

@@ -387,14 +387,7 @@ fn plot(
     let origin = acc.t[0];
     let window = match &a.plot_window {
         Some(w) => {
-            let bad = || {
-                pdr::Error::Usage(format!(
-                    "--plot-window wants START:END in seconds, e.g. 10:22; got '{w}'"
-                ))
-            };
-            let (s, e) = w.split_once(':').ok_or_else(bad)?;
-            let s: f64 = s.trim().parse().map_err(|_| bad())?;
-            let e: f64 = e.trim().parse().map_err(|_| bad())?;
+            let (s, e) = crate::common::parse_window(w, "--plot-window")?;
             (origin + s, origin + e)
         }
         None => {

@@ -48,8 +48,20 @@ impl DetectOpts {
 
 /// Runs the detectors over a recording (steps and headings from the default pipeline).
 pub fn detect(rec: &pdr::Recording, o: &DetectOpts) -> pdr::Result<pdr::events::Detected> {
+    detect_with(
+        rec,
+        &pipeline::steps_and_headings(rec, &Options::default())?,
+        o,
+    )
+}
+
+/// The detectors over steps and headings already computed (e.g. by `pdr track`).
+pub fn detect_with(
+    rec: &pdr::Recording,
+    sh: &pipeline::StepsAndHeadings,
+    o: &DetectOpts,
+) -> pdr::Result<pdr::events::Detected> {
     let (clock, wrist) = o.resolve()?;
-    let sh = pipeline::steps_and_headings(rec, &Options::default())?;
     pdr::events::detect(rec, &sh.steps, &sh.headings, clock, wrist)
 }
 

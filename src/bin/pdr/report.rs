@@ -45,21 +45,19 @@ fn go(a: Args) -> pdr::Result<()> {
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let (start, shs_start, t0) = a.opts.start(&rec)?;
     let (file_events, extra) = a.opts.events()?;
-    let events = a.opts.events_for(&rec, &file_events)?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let map = pipeline::map_for(&rec, &spec)?;
-    let landmarks: Vec<_> = map.landmarks.iter().chain(&extra).cloned().collect();
     let pf = a.opts.pf(pdr::filter::Smoothing::All)?;
-    let run = sh.filter(&pipeline::FilterInput {
-        start,
-        t0,
-        grid: &map.grid,
-        landmarks: &landmarks,
-        events: &events,
-        pf: &pf,
-        snapshot: 150,
-    })?;
+    let (run, events) = a.opts.run_filter(
+        &rec,
+        &sh,
+        &map,
+        (start, t0),
+        (&extra, &file_events),
+        &pf,
+        150,
+    )?;
     let tri = |v: &[pipeline::FilterPoint]| v.iter().map(|p| (p.t, p.x, p.y)).collect::<Vec<_>>();
     let filter = tri(&run.track);
     let smoothed = run.smoothed.as_deref().map(tri);
@@ -118,20 +116,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let trace = d.take_trace().expect("trace was requested");
     let det: Vec<f64> = steps.iter().map(|s| s.t).collect();
     let (w0, w1) = match &a.window {
-        Some(w) => {
-            let bad = || {
-                pdr::Error::Usage(format!(
-                    "--window wants START:END in seconds since the first sample, e.g. 10:22; got '{w}'"
-                ))
-            };
-            let (s, e) = w.split_once(':').ok_or_else(bad)?;
-            let s: f64 = s.trim().parse().map_err(|_| bad())?;
-            let e: f64 = e.trim().parse().map_err(|_| bad())?;
-            if e <= s {
-                return Err(bad());
-            }
-            (s, e)
-        }
+        Some(w) => crate::common::parse_window(w, "--window")?,
         None => {
             let mid = 0.5 * (acc.t[acc.len() - 1] - ts);
             ((mid - 6.0).max(0.0), mid + 6.0)

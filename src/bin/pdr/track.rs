@@ -177,6 +177,7 @@ impl TrackOpts {
         &self,
         rec: &pdr::Recording,
         file: &[pdr::events::Event],
+        sh: &pipeline::StepsAndHeadings,
     ) -> pdr::Result<Vec<pdr::events::Event>> {
         match self
             .events
@@ -196,9 +197,38 @@ impl TrackOpts {
                 .iter()
                 .map(|e| pdr::events::Event::new(e.t, &e.kind, 1.0))
                 .collect()),
-            Some(s) if s == "detect" => Ok(crate::events::detect(rec, &self.detect)?.events),
+            Some(s) if s == "detect" => {
+                Ok(crate::events::detect_with(rec, sh, &self.detect)?.events)
+            }
             _ => Ok(file.to_vec()),
         }
+    }
+
+    /// The particle filter over `sh` on `map`, with the map's landmarks plus `extra` and
+    /// this recording's events; also returns the events used.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_filter(
+        &self,
+        rec: &pdr::Recording,
+        sh: &pipeline::StepsAndHeadings,
+        map: &pdr::map::FloorMap,
+        (start, t0): (Start, f64),
+        (extra, file_events): (&[pdr::map::Landmark], &[pdr::events::Event]),
+        pf: &pdr::filter::PfSettings,
+        snapshot: usize,
+    ) -> pdr::Result<(pipeline::FilterRun, Vec<pdr::events::Event>)> {
+        let landmarks: Vec<_> = map.landmarks.iter().chain(extra).cloned().collect();
+        let events = self.events_for(rec, file_events, sh)?;
+        let run = sh.filter(&pipeline::FilterInput {
+            start,
+            t0,
+            grid: &map.grid,
+            landmarks: &landmarks,
+            events: &events,
+            pf,
+            snapshot,
+        })?;
+        Ok((run, events))
     }
 
     pub fn events(&self) -> pdr::Result<(Vec<pdr::events::Event>, Vec<pdr::map::Landmark>)> {
@@ -361,7 +391,6 @@ fn go(a: Args) -> pdr::Result<()> {
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let (start, shs_start, t0) = a.opts.start(&rec)?;
     let (file_events, extra_landmarks) = a.opts.events()?;
-    let events = a.opts.events_for(&rec, &file_events)?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let mut geo = None;
@@ -378,23 +407,17 @@ fn go(a: Args) -> pdr::Result<()> {
             .collect(),
         Some(spec) => {
             let map = pipeline::map_for(&rec, spec)?;
-            let landmarks: Vec<_> = map
-                .landmarks
-                .iter()
-                .chain(&extra_landmarks)
-                .cloned()
-                .collect();
             geo = map.geo;
             let pf = a.opts.pf(pdr::filter::Smoothing::Off)?;
-            let run = sh.filter(&pipeline::FilterInput {
-                start,
-                t0,
-                grid: &map.grid,
-                landmarks: &landmarks,
-                events: &events,
-                pf: &pf,
-                snapshot: 0,
-            })?;
+            let (run, events) = a.opts.run_filter(
+                &rec,
+                &sh,
+                &map,
+                (start, t0),
+                (&extra_landmarks, &file_events),
+                &pf,
+                0,
+            )?;
             note_walls(&run);
             if a.opts.events.is_some() {
                 eprintln!(
@@ -571,22 +594,15 @@ pub fn eval(a: EvalArgs) -> u8 {
             let (mut offset_deg, mut scale, mut mean_particles) = (None, None, None);
             if let (Some(spec), Some(pf)) = (&a.opts.map, &pf) {
                 let map = maps.get(&rec, spec)?;
-                let landmarks: Vec<_> = map
-                    .landmarks
-                    .iter()
-                    .chain(&extra_landmarks)
-                    .cloned()
-                    .collect();
-                let events = a.opts.events_for(&rec, &events)?;
-                let run = sh.filter(&pipeline::FilterInput {
-                    start,
-                    t0,
-                    grid: &map.grid,
-                    landmarks: &landmarks,
-                    events: &events,
+                let (run, _) = a.opts.run_filter(
+                    &rec,
+                    &sh,
+                    &map,
+                    (start, t0),
+                    (&extra_landmarks, &events),
                     pf,
-                    snapshot: 0,
-                })?;
+                    0,
+                )?;
                 let score = |t: &[pipeline::FilterPoint]| {
                     let pts: Vec<_> = t.iter().map(|p| p.track_point()).collect();
                     waypoint_errors(&pts, &wps)
