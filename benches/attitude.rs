@@ -4,14 +4,14 @@
 //!
 //! `cargo bench --bench attitude`
 
-use std::path::PathBuf;
+mod common;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use pdr::attitude::{EkfSettings, estimate, inputs};
 
 fn detector(c: &mut Criterion) {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/attitude/Thibaud_Nexus5_NoDist_Texting");
+    let walk = "attitude/Thibaud_Nexus5_NoDist_Texting";
+    let p = common::data(walk, walk);
     let rec = pdr::io::read(&p, None).expect("read the Inria walk");
     let one = inputs(&rec, &[]).expect("inputs");
     // Repeat the walk, each copy after the previous one, so the streams stay in order.

@@ -4,14 +4,14 @@
 //!
 //! `cargo bench --bench filter`
 
-use std::path::PathBuf;
+mod common;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use pdr::filter::{ParticleFilter, PfSettings};
 use pdr::pipeline::{Options, first_waypoint, steps_and_headings};
 
 fn filter(c: &mut Criterion) {
-    let site = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/ilc/site1/F1");
+    let site = common::data("ilc/site1/F1", "ilc/site1/F4");
     let map = pdr::map::load(&site).expect("floor");
     let trace = std::fs::read_dir(site.join("path_data_files"))
         .expect("traces")

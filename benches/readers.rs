@@ -4,18 +4,19 @@
 //! `cargo bench --bench readers`
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
-fn shared() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
-}
+mod common;
 
 /// About `target` bytes of ILC text: the body of a real trace repeated, each copy shifted
 /// in time past the previous one so the streams stay in time order.
 pub fn big_ilc_text(target: usize) -> Vec<u8> {
-    let p = shared().join("ilc/site1/B1/path_data_files/5dda257f9191710006b572b5.txt.gz");
+    let p = common::data(
+        "ilc/site1/B1/path_data_files/5dda257f9191710006b572b5.txt.gz",
+        "ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz",
+    );
     let mut text = String::new();
     flate2::read::MultiGzDecoder::new(std::fs::File::open(p).unwrap())
         .read_to_string(&mut text)

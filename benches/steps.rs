@@ -3,7 +3,7 @@
 //!
 //! `cargo bench --bench steps`
 
-use std::path::PathBuf;
+mod common;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use pdr::recording::SensorKind;
@@ -12,8 +12,10 @@ use pdr::steps::{DetectorSettings, StepDetector};
 const SAMPLES: usize = 10_000_000;
 
 fn samples() -> Vec<(f64, [f64; 3])> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/oxford-steps/optimisation/Pixel_Jamie_Hard_BackPocket_1");
+    let p = common::data(
+        "oxford-steps/optimisation/Pixel_Jamie_Hard_BackPocket_1",
+        "oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1",
+    );
     let rec = pdr::io::read(&p, None).expect("read the Oxford recording");
     let acc = rec
         .require(SensorKind::Accelerometer)

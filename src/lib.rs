@@ -6,14 +6,14 @@
 //!
 //! The data flows one way: [`io::read`] → [`Recording`] (SI units, the file's own clock) →
 //! calibration → attitude → steps → headings → trajectory → particle filter → evaluation.
-//! Today the crate has the first part: the readers, the data model, [`summary`] (what
-//! `pdr info` prints) and the [`signal`] blocks the later stages are built from.
 //!
-//! ```no_run
+//! ```
 //! use pdr::{io, SensorKind};
-//! let rec = io::read("../shared/data/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz".as_ref(), None)?;
+//! // A 10 s ILC trace from the test fixtures (any recording pdr reads will do).
+//! let rec = io::read("tests/fixtures/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz".as_ref(), None)?;
 //! let acc = rec.require(SensorKind::Accelerometer)?;
 //! println!("{} samples, first at t = {} s", acc.len(), acc.t[0]);
+//! assert_eq!(acc.len(), 525);
 //! # Ok::<(), pdr::Error>(())
 //! ```
 

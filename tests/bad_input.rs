@@ -127,14 +127,15 @@ fn single_file(format: &str, name: &str, text: &[u8], sep: u8) {
 
 #[test]
 fn ilc() {
-    let text = gunzip(&data().join("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz"));
+    let text = gunzip(&fixture(
+        "ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz",
+    ));
     single_file("ilc", "trace.txt", &text, b'\t');
 }
 
 #[test]
 fn sle() {
-    let text =
-        gunzip(&data().join("sle/person01/test_path1/bag_position_slow_walking_speed.json.gz"));
+    let text = sle_json(15.1, 24, 1.8, 1.7).into_bytes();
     let c = Case::new();
     let gz = gzip(&text);
     let p = c.write("w.json.gz", &gz[..gz.len() / 2]);
@@ -224,7 +225,7 @@ fn folder_case(src: &Path, files: &[&str], spoil: &str, sep: u8, format: &str) {
 
 #[test]
 fn oxford_folder() {
-    let src = data().join("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1");
+    let src = fixture("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1");
     let files = ["accelerometer.csv", "stepcounter.csv"];
     folder_case(&src, &files, "accelerometer.csv", b',', "oxford");
     folder_case(&src, &files, "stepcounter.csv", b',', "oxford");
@@ -232,7 +233,7 @@ fn oxford_folder() {
 
 #[test]
 fn senslogs_folder() {
-    let src = data().join("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let src = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
     let files = ["accelerometer.txt", "magnetometer.txt", "groundtruth.csv"];
     folder_case(&src, &files, "magnetometer.txt", b' ', "senslogs");
     folder_case(&src, &files, "groundtruth.csv", b',', "senslogs");
@@ -257,7 +258,7 @@ fn missing_things_are_named() {
     assert!(r.stderr.contains("unknown format 'bogus'"), "{}", r.stderr);
     // A stage that needs a sensor names it and lists what there is.
     let rec = pdr::io::read(
-        &data().join("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1"),
+        &fixture("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1"),
         None,
     )
     .unwrap();
@@ -277,11 +278,11 @@ fn missing_things_are_named() {
 fn new_commands_report_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let ox = common::data().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
+    let ox = common::fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
     let ox = ox.to_str().unwrap();
-    let att = common::data().join("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let att = common::fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
     let att = att.to_str().unwrap();
-    let ilc = common::data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let ilc = common::fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
     let ilc = ilc.to_str().unwrap();
 
     // A map spec whose image is not a PNG.

@@ -2,7 +2,7 @@
 //! open no doors; the filter with detected door events.
 
 mod common;
-use common::{data, f, pdr};
+use common::{data, f, fixture, fixtures, pdr};
 
 fn simulate(dir: &std::path::Path, seed: &str) -> std::path::PathBuf {
     let out = dir.join(format!("walk{seed}"));
@@ -66,11 +66,28 @@ fn detectors_find_the_simulated_doors_and_stills_and_the_clock() {
     );
 }
 
+/// Doors per minute detected on `paths` with the phone taken as the wrist.
+fn false_doors(paths: &[std::path::PathBuf], min_minutes: f64) {
+    let mut args = vec!["eval", "events", "--wrist", "phone", "--json"];
+    args.extend(paths.iter().map(|p| p.to_str().unwrap()));
+    let r = pdr(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let minutes = f(&v["minutes"]);
+    let doors = v["pooled"]["door"]["detected"].as_f64().unwrap_or(0.0);
+    assert!(minutes > min_minutes, "{minutes} minutes");
+    assert!(
+        doors / minutes <= 0.2,
+        "{doors} false doors in {minutes:.1} minutes"
+    );
+}
+
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn the_door_detector_stays_quiet_on_real_walks() {
     // Real phones in hand, used as the wrist (no watch in these recordings): ILC F1 (25
     // traces, 17 minutes) and the six attitude walks (texting, swinging, pocket).
-    let mut paths = vec![data().join("ilc/site1/F1").to_str().unwrap().to_string()];
+    let mut paths = vec![data().join("ilc/site1/F1")];
     for m in [
         "Dist_FrontPocket",
         "Dist_Swinging",
@@ -79,29 +96,24 @@ fn the_door_detector_stays_quiet_on_real_walks() {
         "NoDist_Swinging",
         "NoDist_Texting",
     ] {
-        paths.push(
-            data()
-                .join(format!("attitude/Thibaud_Nexus5_{m}"))
-                .to_str()
-                .unwrap()
-                .into(),
-        );
+        paths.push(data().join(format!("attitude/Thibaud_Nexus5_{m}")));
     }
-    let mut args = vec!["eval", "events", "--wrist", "phone", "--json"];
-    args.extend(paths.iter().map(|s| s.as_str()));
-    let r = pdr(&args);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
-    let minutes = f(&v["minutes"]);
-    let doors = v["pooled"]["door"]["detected"].as_f64().unwrap_or(0.0);
     // Measured: 0 doors in 29 minutes.
-    assert!(minutes > 20.0, "{minutes} minutes");
-    assert!(
-        doors / minutes <= 0.2,
-        "{doors} false doors in {minutes:.1} minutes"
+    false_doors(&paths, 20.0);
+}
+
+#[test]
+fn no_false_doors_on_the_fixture_walks() {
+    // Measured: 0 doors in 3.3 minutes.
+    false_doors(
+        &[
+            fixtures().join("ilc/site1"),
+            fixture("attitude/Thibaud_Nexus5_NoDist_Texting"),
+        ],
+        3.0,
     );
     // Without a watch and without --wrist phone, doors cannot be detected, and pdr says so.
-    let rec = data().join("ilc/site1/F1/path_data_files/5dd9ef979191710006b57086.txt.gz");
+    let rec = fixture("ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
     let r = pdr(&["events", rec.to_str().unwrap()]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stderr.contains("no watch"), "{}", r.stderr);

@@ -2,11 +2,11 @@
 //! (`.ci/browser` opens it in headless Chromium.)
 
 mod common;
-use common::{data, pdr};
+use common::{fixture, pdr};
 
 #[test]
 fn report_is_one_self_contained_page() {
-    let rec = data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r.html");
     let r = pdr(&[
@@ -52,8 +52,8 @@ fn report_is_one_self_contained_page() {
     assert!(n > 50 && n == v["track"].as_array().unwrap().len(), "{n}");
     // A recording with a reference orientation gets the attitude error section (the map is
     // any floor here); a bad --window is refused.
-    let att = data().join("attitude/Thibaud_Nexus5_NoDist_Texting");
-    let floor = data().join("ilc/site1/B1");
+    let att = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let floor = fixture("ilc/site1/B1");
     let r = pdr(&[
         "report",
         att.to_str().unwrap(),

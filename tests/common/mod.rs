@@ -4,12 +4,37 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-/// `../shared/data` beside the project root (override with PDR_SHARED_DATA).
+/// The full data sets: `PDR_DATA` (or the older `PDR_SHARED_DATA`), else `../shared/data`
+/// beside the project root. Only `#[ignore = "needs the data sets: ..."]` tests use it; they
+/// run with `cargo test -- --include-ignored`.
 pub fn data() -> PathBuf {
-    if let Ok(p) = std::env::var("PDR_SHARED_DATA") {
-        return PathBuf::from(p);
+    for var in ["PDR_DATA", "PDR_SHARED_DATA"] {
+        if let Ok(p) = std::env::var(var) {
+            return PathBuf::from(p);
+        }
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    assert!(
+        p.is_dir(),
+        "this test needs the data sets at {} (or PDR_DATA); see tests/fixtures/README.md",
+        p.display()
+    );
+    p
+}
+
+/// The trimmed samples committed under `tests/fixtures/` (the same layout as the data sets,
+/// see the README there): every plain `cargo test` uses these.
+pub fn fixture(rel: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(rel);
+    assert!(p.exists(), "missing fixture {}", p.display());
+    p
+}
+
+/// The root of the fixtures, laid out like `data()`.
+pub fn fixtures() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
 }
 
 pub struct Run {
@@ -56,4 +81,48 @@ pub fn stream<'a>(v: &'a serde_json::Value, sensor: &str) -> &'a serde_json::Val
 
 pub fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// A synthetic walk in the SLE data set's JSON layout (the set has no licence, so no real
+/// walk is committed): `steps` steps at `cadence_hz` (vertical bounce of ±2.5 m/s², phone
+/// upright-ish with 10° pitch), `path_length` metres, 100 Hz, with 1 s standing at each end.
+pub fn sle_json(path_length: f64, steps: usize, cadence_hz: f64, height: f64) -> String {
+    let fs = 100.0;
+    let walk_s = steps as f64 / cadence_hz;
+    let n = ((walk_s + 2.0) * fs) as usize;
+    let (mut lx, mut ly, mut lz) = (vec![], vec![], vec![]);
+    let (mut az, mut pitch, mut roll) = (vec![], vec![], vec![]);
+    for i in 0..n {
+        let t = i as f64 / fs - 1.0;
+        let a = if (0.0..walk_s).contains(&t) {
+            2.5 * (2.0 * std::f64::consts::PI * cadence_hz * t).sin()
+        } else {
+            0.0
+        };
+        lx.push(0.0);
+        ly.push(0.3 * a);
+        lz.push(a);
+        az.push(45.0);
+        pitch.push(-10.0);
+        roll.push(0.0);
+    }
+    let arr = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.5}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    format!(
+        "{{\"smartphone_position\":\"hand-reading\",\"walking_speed\":\"normal\",\
+         \"path_length\":{path_length},\"height\":{height},\"leg_length\":0.9,\"gender\":\"female\",\
+         \"sampling_frequency\":100,\
+         \"linear_acceleration\":{{\"x\":[{}],\"y\":[{}],\"z\":[{}]}},\
+         \"orientation\":{{\"x\":[{}],\"y\":[{}],\"z\":[{}]}}}}",
+        arr(&lx),
+        arr(&ly),
+        arr(&lz),
+        arr(&az),
+        arr(&pitch),
+        arr(&roll)
+    )
 }

@@ -2,7 +2,7 @@
 //! targets and measured figures are in the README) and the commands' outputs.
 
 mod common;
-use common::{data, f, pdr};
+use common::{data, f, fixture, pdr};
 
 fn eval_json(args: &[&str]) -> serde_json::Value {
     let r = pdr(args);
@@ -11,6 +11,7 @@ fn eval_json(args: &[&str]) -> serde_json::Value {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn oxford_counts_default_and_thesis() {
     let ox = data().join("oxford-steps/optimisation");
     let ox = ox.to_str().unwrap();
@@ -45,6 +46,7 @@ fn oxford_counts_default_and_thesis() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn sle_distance_with_one_global_k() {
     let dir = tempfile::tempdir().unwrap();
     let profile = dir.path().join("tian.toml");
@@ -90,7 +92,7 @@ fn sle_distance_with_one_global_k() {
 
 #[test]
 fn steps_csv_and_json_summary() {
-    let rec = data().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
+    let rec = fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("steps.csv");
     let r = pdr(&["steps", rec.to_str().unwrap(), "-o", out.to_str().unwrap()]);
@@ -99,8 +101,8 @@ fn steps_csv_and_json_summary() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("t,frequency_hz,acc_range,length_m"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // 292 true steps (foot switches).
-    assert!((285..=299).contains(&rows.len()), "{} steps", rows.len());
+    // The fixture's first 40 s: 70 true steps (foot switches).
+    assert!((66..=74).contains(&rows.len()), "{} steps", rows.len());
     assert!(rows.iter().all(|r| r.len() == 4 && r[3].is_empty()));
     let t: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
     assert!(t.windows(2).all(|w| w[1] > w[0] + 0.2));
@@ -114,7 +116,7 @@ fn steps_csv_and_json_summary() {
 
 #[test]
 fn bad_settings_and_profiles_are_reported() {
-    let rec = data().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
+    let rec = fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("s.toml");
     std::fs::write(&s, "walk_std = 0.5\nlowpas_hz = 3\n").unwrap();
@@ -146,7 +148,7 @@ fn bad_settings_and_profiles_are_reported() {
 
 #[test]
 fn eval_plot_draws_the_stages() {
-    let rec = data().join("oxford-steps/optimisation/Samsung_Carmelo_Hard_Purse_1");
+    let rec = fixture("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1");
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("stages.svg");
     let r = pdr(&[
@@ -184,4 +186,53 @@ fn eval_plot_draws_the_stages() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--plot-window"), "{}", r.stderr);
+}
+
+/// Synthetic walks of known length in the SLE layout (the real set has no licence): their
+/// lengths follow Tian's model l = K·h·√F with K = 0.30, so fit-steps must find that K and
+/// eval distance must score them within a few per cent.
+#[test]
+fn fit_steps_recovers_k_on_synthetic_walks() {
+    let dir = tempfile::tempdir().unwrap();
+    let (k, h) = (0.30, 1.7);
+    let mut walks = vec![];
+    for (i, (cadence, steps)) in [(1.5, 30), (1.7, 34), (1.9, 38), (2.1, 42)]
+        .iter()
+        .enumerate()
+    {
+        let len = *steps as f64 * k * h * f64::sqrt(*cadence);
+        let p = dir.path().join(format!("w{i}_hand-reading.json"));
+        std::fs::write(&p, common::sle_json(len, *steps, *cadence, h)).unwrap();
+        walks.push(p.display().to_string());
+    }
+    let profile = dir.path().join("tian.toml");
+    let mut args = vec![
+        "fit-steps",
+        "--model",
+        "tian",
+        "-o",
+        profile.to_str().unwrap(),
+    ];
+    args.extend(walks.iter().map(String::as_str));
+    let r = pdr(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&profile).unwrap();
+    let fitted: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("k = "))
+        .unwrap_or_else(|| panic!("no k in {text}"))
+        .parse()
+        .unwrap();
+    assert!((fitted - k).abs() < 0.02, "K = {fitted}");
+    let mut args = vec![
+        "eval",
+        "distance",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend(walks.iter().map(String::as_str));
+    let v = eval_json(&args);
+    let mean = f(&v["summary"]["abs_error_pct"]["mean"]);
+    assert!(mean < 5.0, "mean |distance error| {mean} %");
 }

@@ -1,17 +1,23 @@
-//! Attitude on the shared Inria walks: calibration from the phone's calibration recordings,
-//! the EKF against motion capture (generous floors; measured figures in the README), and
-//! the commands' outputs and errors.
+//! Attitude on the Inria walks: calibration from the phone's calibration recordings, the EKF
+//! against motion capture (generous floors; measured figures in the docs), and the
+//! commands' outputs and errors. The fixtures hold 40 s of one walk and the d1 calibration
+//! recordings; the six whole walks are in the data sets.
 
 mod common;
-use common::{data, f, pdr};
+use common::{data, f, fixtures, pdr};
+use std::path::{Path, PathBuf};
 
-fn att() -> std::path::PathBuf {
+fn att() -> PathBuf {
     data().join("attitude")
 }
 
-fn calibrate(set: &str, dir: &std::path::Path) -> String {
+fn calibrate(set: &str, dir: &Path) -> String {
+    calibrate_in(&att(), set, dir)
+}
+
+fn calibrate_in(root: &Path, set: &str, dir: &Path) -> String {
     let out = dir.join(format!("mag_{set}.toml"));
-    let rec = att().join(format!("calib_mag_Nexus5_{set}"));
+    let rec = root.join(format!("calib_mag_Nexus5_{set}"));
     let r = pdr(&[
         "calibrate",
         rec.to_str().unwrap(),
@@ -32,6 +38,7 @@ fn calibrate(set: &str, dir: &std::path::Path) -> String {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn ekf_against_motion_capture() {
     let dir = tempfile::tempdir().unwrap();
     // The benchmark pairs NoDist walks with calibration set d1 and Dist walks with d2.
@@ -76,6 +83,7 @@ fn ekf_against_motion_capture() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn thesis_preset_runs_and_is_worse() {
     let w = att().join("Thibaud_Nexus5_NoDist_Swinging");
     let w = w.to_str().unwrap();
@@ -102,9 +110,40 @@ fn thesis_preset_runs_and_is_worse() {
     );
 }
 
+/// The fixture's 40 s of the NoDist texting walk, with the fixture's d1 calibration.
+#[test]
+fn ekf_and_headings_on_the_fixture_walk() {
+    let root = fixtures().join("attitude");
+    let dir = tempfile::tempdir().unwrap();
+    let calib = calibrate_in(&root, "d1", dir.path());
+    let w = root.join("Thibaud_Nexus5_NoDist_Texting");
+    let w = w.to_str().unwrap();
+    let args = ["--declination", "1.47", "--json", "--calib", &calib, w];
+    let r = pdr(&[&["eval", "attitude"], &args[..]].concat());
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let rec = &v["recordings"][0];
+    // Measured: pdr 3.0°, the phone's rotation vector 3.7°, 2060 frames.
+    let ours = f(&rec["pdr"]["angle_deg"]["mean"]);
+    let rv = f(&rec["rotation_vector"]["angle_deg"]["mean"]);
+    assert!(
+        ours < 5.0 && ours < rv,
+        "pdr {ours}° vs rotation vector {rv}°"
+    );
+    assert!(rec["pdr"]["frames"].as_u64().unwrap() > 1900);
+    let r = pdr(&[&["eval", "headings"], &args[..]].concat());
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let rec = &v["recordings"][0];
+    // Measured: 54 steps, mean 19.0°, median 18.3° (texting holds the phone ~15° off).
+    let mean = f(&rec["abs_error_deg"]["mean"]);
+    assert!(mean < 30.0, "{rec}");
+    assert!(rec["steps"].as_u64().unwrap() >= 45, "{rec}");
+}
+
 #[test]
 fn attitude_csv_and_errors() {
-    let w = att().join("Thibaud_Nexus5_NoDist_Texting");
+    let w = fixtures().join("attitude/Thibaud_Nexus5_NoDist_Texting");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("att.csv");
     let r = pdr(&[
@@ -127,8 +166,8 @@ fn attitude_csv_and_errors() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    // 120 s at 50 Hz.
-    assert!((5900..6100).contains(&rows.len()), "{} rows", rows.len());
+    // The fixture's 40 s at 50 Hz.
+    assert!((1950..2010).contains(&rows.len()), "{} rows", rows.len());
     for r in &rows {
         let n = (r[1] * r[1] + r[2] * r[2] + r[3] * r[3] + r[4] * r[4]).sqrt();
         assert!((n - 1.0).abs() < 1e-5);
@@ -155,7 +194,7 @@ fn attitude_csv_and_errors() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("bad.toml:"), "{}", r.stderr);
-    let ox = data().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
+    let ox = fixtures().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
     let r = pdr(&["attitude", ox.to_str().unwrap()]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("gyroscope"), "{}", r.stderr);
@@ -163,7 +202,8 @@ fn attitude_csv_and_errors() {
 
 #[test]
 fn gyro_bias_from_the_still_recording() {
-    let rec = att().join("calib_gyr_Nexus5_d1");
+    // The fixture holds the recording's first 12 s.
+    let rec = fixtures().join("attitude/calib_gyr_Nexus5_d1");
     let r = pdr(&[
         "calibrate",
         rec.to_str().unwrap(),
@@ -180,6 +220,7 @@ fn gyro_bias_from_the_still_recording() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn step_headings_against_the_walking_direction() {
     let dir = tempfile::tempdir().unwrap();
     for (dist, set) in [("NoDist", "d1"), ("Dist", "d2")] {

@@ -1,12 +1,23 @@
 //! Floor plans of the shared ILC site: scale and frame against the surveyed waypoints.
 
 mod common;
-use common::{data, f, pdr};
+use common::{data, f, fixtures, pdr};
+use std::path::Path;
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn ilc_floors_load_with_the_waypoints_on_walkable_cells() {
-    for floor in ["B1", "F1", "F2", "F3", "F4"] {
-        let dir = data().join("ilc/site1").join(floor);
+    floors_load(&data(), &["B1", "F1", "F2", "F3", "F4"]);
+}
+
+#[test]
+fn fixture_floors_load_with_the_waypoints_on_walkable_cells() {
+    floors_load(&fixtures(), &["B1", "F4"]);
+}
+
+fn floors_load(root: &Path, floors: &[&str]) {
+    for floor in floors {
+        let dir = root.join("ilc/site1").join(floor);
         let traces = dir.join("path_data_files");
         let r = pdr(&[
             "map",
@@ -34,7 +45,7 @@ fn ilc_floors_load_with_the_waypoints_on_walkable_cells() {
 #[test]
 fn map_spec_files_and_their_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let img = data().join("ilc/site1/F1/floor_image.png");
+    let img = fixtures().join("ilc/site1/F4/floor_image.png");
     let spec = dir.path().join("f1.toml");
     std::fs::write(
         &spec,
@@ -64,7 +75,7 @@ fn map_spec_files_and_their_errors() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("floor_info.json"), "{}", r.stderr);
     // A vector spec: the GeoJSON plan at 0.5 m cells, shops ignored.
-    let gj = data().join("ilc/site1/F1/geojson_map.json");
+    let gj = fixtures().join("ilc/site1/F4/geojson_map.json");
     std::fs::write(
         &spec,
         format!(
@@ -88,9 +99,19 @@ fn map_spec_files_and_their_errors() {
 /// The GeoJSON plans, rasterised at 0.2 m: the same frame as the images (size within a cell
 /// of floor_info.json, waypoints on walkable cells), and the filter tracks on them.
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn ilc_vector_plans_match_the_images_and_track() {
-    for floor in ["B1", "F1", "F2", "F3", "F4"] {
-        let dir = data().join("ilc/site1").join(floor);
+    vector_plans(&data(), &["B1", "F1", "F2", "F3", "F4"], "F2");
+}
+
+#[test]
+fn fixture_vector_plan_matches_the_image_and_tracks() {
+    vector_plans(&fixtures(), &["B1", "F4"], "B1");
+}
+
+fn vector_plans(root: &Path, floors: &[&str], track_on: &str) {
+    for floor in floors {
+        let dir = root.join("ilc/site1").join(floor);
         let r = pdr(&[
             "map",
             dir.join("geojson_map.json").to_str().unwrap(),
@@ -112,7 +133,7 @@ fn ilc_vector_plans_match_the_images_and_track() {
     let r = pdr(&[
         "eval",
         "track",
-        data().join("ilc/site1/F2").to_str().unwrap(),
+        root.join("ilc/site1").join(track_on).to_str().unwrap(),
         "--map",
         "auto:geojson",
         "--json",

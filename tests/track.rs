@@ -1,9 +1,10 @@
 //! The step-and-heading trajectory on the shared ILC traces, scored at the waypoints.
 
 mod common;
-use common::{data, f, pdr};
+use common::{data, f, fixture, fixtures, pdr};
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn shs_beats_the_organisers_pdr_on_site1() {
     let site = data().join("ilc/site1");
     let r = pdr(&[
@@ -30,7 +31,7 @@ fn shs_beats_the_organisers_pdr_on_site1() {
 
 #[test]
 fn track_csv_and_start_errors() {
-    let rec = data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("traj.csv");
     let r = pdr(&[
@@ -78,6 +79,7 @@ fn track_csv_and_start_errors() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn particle_filter_on_the_floor_plans() {
     let site = data().join("ilc/site1");
     let dir = tempfile::tempdir().unwrap();
@@ -154,11 +156,60 @@ fn particle_filter_on_the_floor_plans() {
     assert_eq!(svgs, 25);
 }
 
+/// The fixtures' three ILC traces (two floors): the filter beats the step-and-heading path,
+/// the same seed gives the same figures, and the per-recording outputs are written.
+#[test]
+fn eval_track_on_the_fixture_traces() {
+    let site = fixtures().join("ilc/site1");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "eval",
+            "track",
+            site.to_str().unwrap(),
+            "--map",
+            "auto",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.stdout
+    };
+    let csv = dir.path().join("per.csv");
+    let plots = dir.path().join("plots");
+    let cdf = dir.path().join("cdf.svg");
+    let out = run(&[
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot-dir",
+        plots.to_str().unwrap(),
+        "--plot-cdf",
+        cdf.to_str().unwrap(),
+    ]);
+    assert_eq!(out, run(&[]), "the same seed gives the same figures");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["recordings"].as_array().unwrap().len(), 3);
+    let (pf, shs) = (&v["pooled"]["filter"]["all"], &v["pooled"]["shs"]["all"]);
+    // 10 + 3 + 20 scored waypoints. Measured: filter mean 4.1 m, SHS 6.3 m.
+    assert_eq!(shs["n"].as_u64(), Some(32));
+    assert!(f(&pf["mean"]) < f(&shs["mean"]), "filter {pf} vs SHS {shs}");
+    assert!(f(&pf["mean"]) < 8.0, "{pf}");
+    let per = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(per.lines().count(), 4, "header + one row per recording");
+    assert_eq!(std::fs::read_dir(&plots).unwrap().count(), 3);
+    assert!(
+        std::fs::read_to_string(&cdf)
+            .unwrap()
+            .contains("PF: median")
+    );
+}
+
 /// Door events logged at every third waypoint of a real trace, with "doors" mapped at those
 /// waypoints: the filter's error must drop well below the run without them.
 #[test]
 fn landmark_events_lower_the_error_on_a_real_trace() {
-    let rec = data().join("ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
+    let rec = fixture("ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
     let text = {
         use std::io::Read;
         let mut s = String::new();
@@ -230,7 +281,7 @@ fn landmark_events_lower_the_error_on_a_real_trace() {
 /// as a rotation about the up axis.
 #[test]
 fn tum_output_matches_the_csv() {
-    let rec = data().join("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
     let dir = tempfile::tempdir().unwrap();
     let (csv, tum) = (dir.path().join("t.csv"), dir.path().join("t.tum"));
     for out in [&csv, &tum] {
@@ -271,8 +322,8 @@ fn tum_output_matches_the_csv() {
 /// metres by the data README's formula (floor outline's bounding box, R = 6378137 m).
 #[test]
 fn geojson_output_is_in_lon_lat() {
-    let floor = data().join("ilc/site1/B1");
-    let rec = floor.join("path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let floor = fixture("ilc/site1/F4");
+    let rec = floor.join("path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
     let dir = tempfile::tempdir().unwrap();
     let (csv, gj) = (dir.path().join("t.csv"), dir.path().join("t.geojson"));
     for out in [&csv, &gj] {

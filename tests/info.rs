@@ -7,6 +7,7 @@ use common::*;
 use std::io::Read;
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn oxford_folder() {
     let v = info_json(&data().join("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1"));
     assert_eq!(v["format"], "oxford");
@@ -27,6 +28,7 @@ fn oxford_folder() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn oxford_ground_truth_matches_the_authors_stats_for_all_48() {
     let dir = data().join("oxford-steps/optimisation");
     let mut gz =
@@ -59,6 +61,7 @@ fn oxford_ground_truth_matches_the_authors_stats_for_all_48() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn sle_walk() {
     let v = info_json(
         &data().join("sle/person01/test_path1/pocket_position_normal_walking_speed.json.gz"),
@@ -76,6 +79,7 @@ fn sle_walk() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn sle_gravity_is_restored() {
     // README: mean |linear_acceleration + g_dev| is 9.86 m/s² (median over files), 9.6-12.7.
     let rec = pdr::io::read(
@@ -90,6 +94,7 @@ fn sle_gravity_is_restored() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn senslogs_attitude_recording() {
     let v = info_json(&data().join("attitude/Thibaud_Nexus5_NoDist_Texting"));
     assert_eq!(v["format"], "senslogs");
@@ -136,7 +141,9 @@ fn senslogs_attitude_recording() {
 
 #[test]
 fn ilc_trace() {
-    let v = info_json(&data().join("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz"));
+    let v = info_json(&fixture(
+        "ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz",
+    ));
     assert_eq!(v["format"], "ilc");
     for s in [
         "accelerometer",
@@ -158,6 +165,7 @@ fn ilc_trace() {
 }
 
 #[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn ilc_all_125_traces_match_the_table() {
     let root = data().join("ilc");
     let tsv = std::fs::read_to_string(root.join("traces.tsv")).unwrap();
@@ -227,11 +235,79 @@ fn demo_runs_on_the_bundled_sample() {
 
 #[test]
 fn several_paths_give_an_array_and_exit_1_when_some_fail() {
-    let a = data().join("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
+    let a = fixture("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
     let a = a.to_str().unwrap();
     let r = pdr(&["info", "--json", a, "no/such/file.txt", a]);
     assert_eq!(r.code, 1);
     assert!(r.stderr.contains("no/such/file.txt: "), "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v.as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn fixture_recordings_read_as_their_formats() {
+    // The fixtures' first 40 s of two Oxford walks (405 Hz and 100 Hz phones).
+    let v = info_json(&fixture(
+        "oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1",
+    ));
+    assert_eq!(v["format"], "oxford");
+    let acc = stream(&v, "accelerometer");
+    assert_eq!(acc["samples"], 16187);
+    assert!((f(&acc["rate_hz"]) - 405.6).abs() < 1.0);
+    assert_eq!(v["ground_truth"]["steps"], 70);
+    assert_eq!(v["metadata"]["carrying_mode"], "in_hand");
+    let v = info_json(&fixture(
+        "oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1",
+    ));
+    assert_eq!(stream(&v, "accelerometer")["samples"], 4001);
+    assert_eq!(v["ground_truth"]["steps"], 70);
+    // Senslogs: every stream at its rate, the motion-capture reference, the device.
+    let v = info_json(&fixture("attitude/Thibaud_Nexus5_NoDist_Texting"));
+    assert_eq!(v["format"], "senslogs");
+    for (s, hz) in [
+        ("accelerometer", 198.6),
+        ("gyroscope", 198.6),
+        ("magnetometer_uncalibrated", 49.65),
+        ("rotation_vector", 202.3),
+    ] {
+        let st = stream(&v, s);
+        assert!(
+            (f(&st["rate_hz"]) - hz).abs() < 0.5,
+            "{s}: {}",
+            st["rate_hz"]
+        );
+        assert!((f(&st["duration_s"]) - 39.6).abs() < 0.5, "{s}");
+    }
+    assert_eq!(v["ground_truth"]["orientation"], 2458);
+    assert_eq!(v["devices"][0]["model"], "LGE Nexus 5");
+    // ILC: the longest fixture trace, on F4.
+    let v = info_json(&fixture(
+        "ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz",
+    ));
+    assert_eq!(stream(&v, "gyroscope")["samples"], 5338);
+    assert_eq!(v["ground_truth"]["waypoints"], 21);
+    assert_eq!(v["metadata"]["extra"]["floor"], "F4");
+}
+
+#[test]
+fn synthetic_sle_walk() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir
+        .path()
+        .join("hand-reading_position_normal_walking_speed.json");
+    std::fs::write(&p, sle_json(15.2, 24, 1.8, 1.7)).unwrap();
+    let v = info_json(&p);
+    assert_eq!(v["format"], "sle");
+    // 24 steps at 1.8 Hz plus 2 s standing: 1533 samples at 100 Hz.
+    for s in ["accelerometer", "linear_acceleration", "orientation"] {
+        let st = stream(&v, s);
+        assert_eq!(st["samples"], 1533, "{s}");
+        assert!((f(&st["rate_hz"]) - 100.0).abs() < 1e-6);
+    }
+    assert_eq!(v["ground_truth"]["distance_m"], 15.2);
+    assert_eq!(v["metadata"]["person_height_m"], 1.7);
+    // Gravity restored from the angles: |a| is g while standing.
+    let rec = pdr::io::read(&p, None).unwrap();
+    let acc = rec.require(pdr::SensorKind::Accelerometer).unwrap();
+    assert!((acc.vec3(0).norm() - 9.80665).abs() < 1e-3);
 }
