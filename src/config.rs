@@ -8,6 +8,34 @@ use serde::de::DeserializeOwned;
 
 use crate::error::{Error, Result};
 
+/// The heights a person can have, metres: a value outside is a unit mistake (170 for
+/// 1.70 m), which would make every step length absurd.
+pub const HEIGHT_RANGE_M: (f64, f64) = (0.5, 2.5);
+
+/// `value` if it is finite and within `lo..=hi`, else an error that names `what`, the
+/// range and the unit.
+pub fn check_range(what: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<f64> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::Usage(format!(
+            "{what} must be a number from {lo} to {hi} {unit}; got {value}"
+        )))
+    }
+}
+
+/// A person's height in metres, checked against [`HEIGHT_RANGE_M`].
+pub fn check_height(h: f64) -> Result<f64> {
+    let (lo, hi) = HEIGHT_RANGE_M;
+    check_range(
+        "a person's height",
+        h,
+        lo,
+        hi,
+        "m (give it in metres, e.g. 1.75)",
+    )
+}
+
 /// The 1-based line of a byte offset in `text`.
 pub fn line_of(text: &str, offset: Option<usize>) -> usize {
     offset

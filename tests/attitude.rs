@@ -156,9 +156,10 @@ fn attitude_csv_and_errors() {
         "50",
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    // No comment line: the CSV loads with any reader and no options; provenance on stderr.
+    assert!(r.stderr.contains("magnetic north"), "{}", r.stderr);
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
-    assert!(lines.next().unwrap().contains("magnetic north"));
     assert_eq!(
         lines.next(),
         Some("t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg")

@@ -60,7 +60,7 @@ fn report_is_one_self_contained_page() {
         "--map",
         floor.to_str().unwrap(),
         "--start",
-        "100,100",
+        "264.8,194.3",
         "--window",
         "20:30",
         "-o",

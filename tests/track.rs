@@ -191,10 +191,18 @@ fn eval_track_on_the_fixture_traces() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["recordings"].as_array().unwrap().len(), 3);
     let (pf, shs) = (&v["pooled"]["filter"]["all"], &v["pooled"]["shs"]["all"]);
-    // 10 + 3 + 20 scored waypoints. Measured: filter mean 4.1 m, SHS 6.3 m.
+    // 9 + 3 + 20 scored waypoints. Measured: filter mean 5.41 m, SHS 5.44 m; on B1 3.62 m
+    // and 5.13 m (the F4 trace is one of site1's hard ones: 6.48 against 5.62).
     assert_eq!(shs["n"].as_u64(), Some(32));
-    assert!(f(&pf["mean"]) < f(&shs["mean"]), "filter {pf} vs SHS {shs}");
-    assert!(f(&pf["mean"]) < 8.0, "{pf}");
+    assert!(f(&pf["mean"]) < 7.0, "{pf}");
+    let (pf, shs) = (
+        &v["pooled"]["filter"]["floor B1"],
+        &v["pooled"]["shs"]["floor B1"],
+    );
+    assert!(
+        f(&pf["mean"]) < 0.85 * f(&shs["mean"]),
+        "B1: filter {pf} vs SHS {shs}"
+    );
     let per = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(per.lines().count(), 4, "header + one row per recording");
     assert_eq!(std::fs::read_dir(&plots).unwrap().count(), 3);

@@ -8,8 +8,9 @@ pub mod track;
 
 use serde::Serialize;
 
-/// The statistics every evaluation prints (as the evo tool does).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+/// The statistics every evaluation prints (as the evo tool does). Of no values, `n` is 0
+/// and every statistic NaN (`null` in JSON, `-` in tables): never a made-up 0.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stats {
     pub n: usize,
     pub mean: f64,
@@ -20,12 +21,31 @@ pub struct Stats {
     pub max: f64,
 }
 
+impl Default for Stats {
+    fn default() -> Self {
+        Stats::empty()
+    }
+}
+
 impl Stats {
+    /// The statistics of nothing: n = 0, every value NaN.
+    pub fn empty() -> Stats {
+        Stats {
+            n: 0,
+            mean: f64::NAN,
+            median: f64::NAN,
+            rmse: f64::NAN,
+            p75: f64::NAN,
+            p90: f64::NAN,
+            max: f64::NAN,
+        }
+    }
+
     /// Statistics of `v` (NaNs are ignored). Percentiles interpolate linearly.
     pub fn of(v: &[f64]) -> Stats {
         let mut s: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
         if s.is_empty() {
-            return Stats::default();
+            return Stats::empty();
         }
         s.sort_by(f64::total_cmp);
         let n = s.len();
@@ -50,8 +70,47 @@ impl Stats {
     }
 }
 
+/// A number for a table: `-` when it is not finite (a statistic of no data), else the
+/// number with the caller's width and precision.
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.is_finite() {
+            std::fmt::Display::fmt(&self.0, f)
+        } else {
+            f.pad("-")
+        }
+    }
+}
+
+/// The mean of `v`, NaN when empty.
+pub fn mean(v: impl IntoIterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v {
+        s += x;
+        n += 1;
+    }
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn no_data_is_null_and_dash_never_zero() {
+        let s = Stats::of(&[]);
+        assert_eq!(s.n, 0);
+        let v = serde_json::to_value(s).unwrap();
+        assert!(v["mean"].is_null() && v["p75"].is_null(), "{v}");
+        assert_eq!(
+            format!("{:>6.2}|{:.1}", Num(s.mean), Num(2.25)),
+            "     -|2.2"
+        );
+        assert!(mean([]).is_nan());
+        assert_eq!(mean([1.0, 2.0]), 1.5);
+    }
+
     use super::*;
 
     #[test]

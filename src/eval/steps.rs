@@ -86,7 +86,7 @@ pub fn pooled_f1(scores: &[StepScore]) -> f64 {
     let d: usize = scores.iter().map(|s| s.detected).sum();
     let t: usize = scores.iter().map(|s| s.truth).sum();
     if d + t == 0 {
-        0.0
+        f64::NAN
     } else {
         2.0 * m as f64 / (d + t) as f64
     }

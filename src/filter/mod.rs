@@ -4,7 +4,9 @@
 pub mod particle;
 pub mod shs;
 pub mod smoother;
+pub mod start;
 
 pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings, Start};
 pub use shs::{TrackPoint, dead_reckon};
 pub use smoother::Smoothing;
+pub use start::{ResolvedStart, StartSpec, check_start};

@@ -191,7 +191,10 @@ impl ParticleFilter {
         grid: &Grid,
     ) -> Result<Self> {
         let centre = match start {
-            Start::Point(c) | Start::Pose(c, _) => *c,
+            Start::Point(c) | Start::Pose(c, _) => {
+                super::check_start(*c, settings.start_radius_m, grid)?;
+                *c
+            }
             Start::Anywhere => {
                 let (w, h) = grid.size_m();
                 [grid.origin[0] + w / 2.0, grid.origin[1] + h / 2.0]

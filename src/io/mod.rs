@@ -18,6 +18,7 @@
 
 pub mod csv;
 pub mod detect;
+mod find;
 pub mod folder;
 pub mod ilc;
 pub mod oxford;
@@ -28,6 +29,9 @@ pub mod sensorlogger;
 pub mod sle;
 pub mod table;
 pub mod text;
+pub mod trajectory;
+
+pub use find::find_recordings;
 
 use std::fmt;
 use std::path::Path;

@@ -29,6 +29,7 @@ pub fn plot_error_cdf(path: &Path, title: &str, curves: &[(&str, Vec<f64>)]) -> 
         .map(|(_, e)| e[((e.len() - 1) as f64 * 0.98) as usize])
         .fold(1.0f64, f64::max)
         * 1.1;
+    super::check_svg_path(path)?;
     let root = SVGBackend::new(path, (1000, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let mut c = ChartBuilder::on(&root)

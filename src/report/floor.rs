@@ -65,6 +65,7 @@ fn draw(path: &Path, map: &FloorMap, overlays: &[Overlay], view: [f64; 4]) -> Re
     let (w, h) = (view[2] - view[0], view[3] - view[1]);
     let px_w = 1400u32;
     let px_h = ((px_w as f64 - 80.0) * h / w + 110.0).clamp(300.0, 2400.0) as u32;
+    super::check_svg_path(path)?;
     let root = SVGBackend::new(path, (px_w, px_h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let mut c = ChartBuilder::on(&root)

@@ -40,6 +40,7 @@ pub fn plot_headings(
         |e: &dyn std::fmt::Display| Error::invalid(path, format!("cannot draw the plot: {e}"));
     let t0 = estimate.0.first().copied().unwrap_or(0.0);
     let t1 = estimate.0.last().copied().unwrap_or(1.0).max(t0 + 1.0);
+    super::check_svg_path(path)?;
     let root = SVGBackend::new(path, (1400, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let root = root

@@ -29,6 +29,7 @@ pub fn plot_sphere(path: &Path, title: &str, raw: &Stream, calibrated: &Stream) 
         .flat_map(|v| [v[0].abs(), v[1].abs(), v[2].abs()])
         .fold(1.2f64, f64::max)
         .min(20.0);
+    super::check_svg_path(path)?;
     let root = SVGBackend::new(path, (1500, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let root = root

@@ -22,6 +22,7 @@ pub fn plot_step_stages(
     window: (f64, f64),
     t_origin: f64,
 ) -> Result<()> {
+    super::check_svg_path(path)?;
     let root = SVGBackend::new(path, (1400, 1000)).into_drawing_area();
     draw(root, path, title, trace, detected, truth, window, t_origin)
 }

@@ -58,10 +58,10 @@ impl LengthModel {
     /// cadence biases K fitted on short walks (one such step in 20 on a 15 m walk, 5 %).
     pub fn terms(self, steps: &[Step], height_m: Option<f64>) -> Result<Vec<Option<f64>>> {
         let h = match (self.needs_height(), height_m) {
-            (true, Some(h)) if h > 0.0 => h,
-            (true, _) => {
+            (true, Some(h)) => crate::config::check_height(h)?,
+            (true, None) => {
                 return Err(Error::Usage(
-                    "the tian model needs the person's height: pass --height METRES (or use a recording that states it)".into(),
+                    "the tian model needs the person's height in metres, and neither the settings nor the recording state it".into(),
                 ));
             }
             (false, _) => 1.0,

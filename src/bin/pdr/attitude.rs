@@ -1,7 +1,6 @@
 //! `pdr attitude REC [--preset P] [--settings S] [--calib C]... [--declination DEG] [--rate HZ] [--euler] [-o att.csv]`
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use pdr::attitude::{self, Calibration, EkfSettings};
 
@@ -27,15 +26,14 @@ pub struct North {
         long,
         value_name = "DEG",
         allow_hyphen_values = true,
-        conflicts_with = "lat"
-    )]
+        conflicts_with = "lat", value_parser = crate::declination)]
     pub declination: Option<f64>,
     /// Latitude in degrees, for the declination from the World Magnetic Model (with --lon
     /// and --date).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, requires_all = ["lon", "date"])]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, requires_all = ["lon", "date"], value_parser = crate::latitude)]
     pub lat: Option<f64>,
     /// Longitude in degrees (east positive).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, requires = "lat")]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true, requires = "lat", value_parser = crate::longitude)]
     pub lon: Option<f64>,
     /// Date of the recording, YYYY-MM-DD (the WMM covers 2020–2029).
     #[arg(long, value_name = "YYYY-MM-DD", requires = "lat")]
@@ -45,8 +43,7 @@ pub struct North {
         long,
         value_name = "M",
         default_value_t = 0.0,
-        allow_hyphen_values = true
-    )]
+        allow_hyphen_values = true, value_parser = crate::finite)]
     pub altitude: f64,
 }
 
@@ -107,7 +104,7 @@ pub struct Args {
     #[command(flatten)]
     pub north: North,
     /// Output rate in Hz (slerp between filter states) instead of every gyroscope sample.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", value_parser = crate::positive)]
     pub rate: Option<f64>,
     /// Add yaw, pitch, roll columns (degrees).
     #[arg(long)]
@@ -122,21 +119,27 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
+    crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let (settings, calibs) = a.opts.load()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let inputs = attitude::inputs(&rec, &calibs)?;
     let track = attitude::estimate(&inputs, &settings)?;
     let north = a.north.declination()?;
     let corr = attitude::quat::about_up(-north.as_ref().map_or(0.0, |n| n.0).to_radians());
-    let mut text = String::new();
-    text.push_str(&format!(
-        "# pdr attitude, body to ENU, {}; {}\n",
+    // Provenance goes to stderr: the CSV itself loads with any CSV reader, no options.
+    eprintln!(
+        "attitude: body to ENU, yaw from {}{}",
         match &north {
             Some((_, how)) => format!("true north ({how})"),
             None => "magnetic north".to_string(),
         },
-        inputs.notes.join("; ")
-    ));
+        if inputs.notes.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", inputs.notes.join("; "))
+        }
+    );
+    let mut text = String::new();
     text.push_str(if a.euler {
         "t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n"
     } else {
@@ -178,12 +181,7 @@ fn go(a: Args) -> pdr::Result<()> {
             }
         }
     }
-    match &a.output {
-        Some(p) => write_file(p, &text)?,
-        None => {
-            let _ = std::io::stdout().write_all(text.as_bytes());
-        }
-    }
+    crate::common::write_output(a.output.as_deref(), &text, "the attitude")?;
     let s = track.stats;
     eprintln!(
         "{} states; accelerometer updates {} (gated {}), magnetometer updates {} (gated {}, rejected {})",
@@ -195,8 +193,4 @@ fn go(a: Args) -> pdr::Result<()> {
         s.mag_rejected
     );
     Ok(())
-}
-
-pub fn write_file(p: &Path, text: &str) -> pdr::Result<()> {
-    std::fs::write(p, text).map_err(|e| pdr::Error::io(p, e))
 }

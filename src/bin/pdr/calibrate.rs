@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Draw raw and calibrated samples on the unit sphere (three projections) to SVG.
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot: Option<PathBuf>,
     /// Print the calibration as JSON.
     #[arg(long)]

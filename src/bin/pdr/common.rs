@@ -5,46 +5,55 @@ use std::path::{Path, PathBuf};
 use pdr::Error;
 use pdr::steps::DetectorSettings;
 
-/// Expands the command line's paths: a recording (file or folder) stays; a folder that is
-/// not itself a recording is searched (sorted, recursively) for recordings.
-pub fn expand(paths: &[PathBuf]) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for p in paths {
-        if p.is_dir() && pdr::io::detect::detect(p).is_err() {
-            collect(p, &mut out, 0);
-        } else {
-            out.push(p.clone());
-        }
-    }
-    out
+/// The recordings under the command line's paths ([`pdr::io::find_recordings`]), or the
+/// error printed and exit code 2.
+pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, u8> {
+    pdr::io::find_recordings(paths).map_err(|e| {
+        eprintln!("{e}");
+        2
+    })
 }
 
-fn collect(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut entries: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            if pdr::io::detect::detect(&p).is_ok() {
-                out.push(p);
-            } else if depth < 6 {
-                collect(&p, out, depth + 1);
-            }
-        } else {
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().to_lowercase())
-                .unwrap_or_default();
-            let known = [".txt", ".txt.gz", ".json", ".json.gz", ".csv", ".csv.gz"];
-            if known.iter().any(|k| name.ends_with(k))
-                && !name.starts_with("readme")
-                && pdr::io::detect::detect(&p).is_ok()
-            {
-                out.push(p);
-            }
+/// Writes a command's output: to standard output for `-` (or no `-o`), else to the file,
+/// saying on stderr what was written where.
+pub fn write_output(path: Option<&Path>, text: &str, what: &str) -> Result<(), Error> {
+    use std::io::Write;
+    match path {
+        Some(p) if p.as_os_str() != "-" => {
+            std::fs::write(p, text).map_err(|e| Error::io(p, e))?;
+            eprintln!("wrote {what} to {}", p.display());
+            Ok(())
         }
+        _ => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(text.as_bytes())
+                .and_then(|()| out.flush())
+                .map_err(|e| Error::io(Path::new("<stdout>"), e))
+        }
+    }
+}
+
+/// Checks that an output file's name ends in one of `exts` (or is `-`, standard output):
+/// a typo must not write the wrong format under a misleading name.
+pub fn check_ext(path: Option<&Path>, exts: &[&str]) -> Result<(), Error> {
+    let Some(p) = path.filter(|p| p.as_os_str() != "-") else {
+        return Ok(());
+    };
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if exts.contains(&ext.as_str()) {
+        Ok(())
+    } else {
+        let list: Vec<String> = exts.iter().map(|e| format!(".{e}")).collect();
+        Err(Error::invalid(
+            p,
+            format!(
+                "this output is written as {}: name the file so",
+                list.join(" or ")
+            ),
+        ))
     }
 }
 
@@ -222,7 +231,7 @@ pub fn write_rows_csv<T: serde::Serialize>(path: Option<&Path>, rows: &[T]) -> R
         text.push_str(&line.join(","));
         text.push('\n');
     }
-    crate::attitude::write_file(path, &text)
+    std::fs::write(path, &text).map_err(|e| Error::io(path, e))
 }
 
 /// A `START:END` window in seconds (`flag` names the option in the message).

@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, requires = "info")]
     pub json: bool,
     /// Where to draw the trajectories on the floor plan.
-    #[arg(long, default_value = "pdr-demo.svg", value_name = "FILE.svg")]
+    #[arg(long, default_value = "pdr-demo.svg", value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot: PathBuf,
 }
 

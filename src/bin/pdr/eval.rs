@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
-use pdr::eval::{Stats, distance, steps as step_eval};
+use pdr::eval::{Num, Stats, distance, steps as step_eval};
 use pdr::steps::{DetectorSettings, Profile, detect_steps};
 
 #[derive(clap::Subcommand)]
@@ -57,7 +57,7 @@ pub struct HeadingsArgs {
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
     /// Parallel jobs (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
 }
 
@@ -86,17 +86,17 @@ pub struct AttitudeArgs {
     #[command(flatten)]
     pub north: crate::attitude::North,
     /// Seconds left out at the start (filters converge).
-    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = crate::non_negative)]
     pub skip: f64,
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
     /// Draw the heading of pdr, the rotation vector and the reference over time for the
     /// first recording to this SVG file.
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot: Option<PathBuf>,
     /// Parallel jobs (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
     /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
     #[arg(long, value_name = "FILE")]
@@ -120,7 +120,7 @@ pub struct Common {
     #[arg(long)]
     pub json: bool,
     /// Parallel jobs (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
     /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
     #[arg(long, value_name = "FILE")]
@@ -139,15 +139,15 @@ pub struct StepsArgs {
     #[command(flatten)]
     pub common: Common,
     /// Matching tolerance, seconds.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, value_parser = crate::positive)]
     pub tolerance: f64,
     /// Drop true steps closer than this to the previous one (foot-switch bounce), seconds;
     /// 0 evaluates against the truth as recorded.
-    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    #[arg(long, default_value_t = 0.0, value_name = "S", value_parser = crate::non_negative)]
     pub truth_debounce: f64,
     /// Draw the detector's stages for one recording (the first, or --plot-recording) with
     /// detected and true steps to this SVG file (like thesis Fig. 3-1).
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot: Option<PathBuf>,
     /// Which recording to plot: the first whose name contains this text.
     #[arg(long, value_name = "TEXT", requires = "plot")]
@@ -237,8 +237,7 @@ fn group(rows: &[&StepRow]) -> StepGroup {
     StepGroup {
         recordings: rows.len(),
         abs_count_error_pct: Stats::of(&abs),
-        mean_signed_count_error_pct: rows.iter().map(|r| r.score.count_error_pct).sum::<f64>()
-            / rows.len().max(1) as f64,
+        mean_signed_count_error_pct: pdr::eval::mean(rows.iter().map(|r| r.score.count_error_pct)),
         worst,
         pooled_f1: step_eval::pooled_f1(&scores),
     }
@@ -249,7 +248,10 @@ fn steps(a: StepsArgs) -> u8 {
         Ok(s) => s,
         Err(c) => return c,
     };
-    let paths = crate::common::expand(&a.common.paths);
+    let paths = match crate::common::expand(&a.common.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     let results: Vec<Result<StepRow, pdr::Error>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))
@@ -334,11 +336,11 @@ fn steps(a: StepsArgs) -> u8 {
                 "{:<24} {:>3} rec  |count error| mean {:>5.2} %  median {:>5.2} %  max {:>6.2} %  signed mean {:>+6.2} %  pooled F1 {:.3}",
                 label,
                 g.recordings,
-                g.abs_count_error_pct.mean,
-                g.abs_count_error_pct.median,
-                g.abs_count_error_pct.max,
-                g.mean_signed_count_error_pct,
-                g.pooled_f1
+                Num(g.abs_count_error_pct.mean),
+                Num(g.abs_count_error_pct.median),
+                Num(g.abs_count_error_pct.max),
+                Num(g.mean_signed_count_error_pct),
+                Num(g.pooled_f1)
             );
         };
         println!(
@@ -432,7 +434,10 @@ fn dist(a: DistanceArgs) -> u8 {
             return 2;
         }
     };
-    let paths = crate::common::expand(&a.common.paths);
+    let paths = match crate::common::expand(&a.common.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     let results: Vec<Result<DistRow, pdr::Error>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))
@@ -485,7 +490,7 @@ fn dist(a: DistanceArgs) -> u8 {
         let v = serde_json::json!({
             "profile": profile,
             "recordings": rows,
-            "summary": {"abs_error_pct": stats(&all), "mean_signed_error_pct": all.iter().map(|r| r.score.error_pct).sum::<f64>() / all.len().max(1) as f64},
+            "summary": {"abs_error_pct": stats(&all), "mean_signed_error_pct": pdr::eval::mean(all.iter().map(|r| r.score.error_pct))},
             "per_carrying_mode": by_mode.iter().map(|(k, v)| (k.clone(), serde_json::json!({"abs_error_pct": stats(v)}))).collect::<BTreeMap<_, _>>(),
             "failed": crate::common::failures_json(&failures),
         });
@@ -520,13 +525,23 @@ fn dist(a: DistanceArgs) -> u8 {
         let s = stats(&all);
         println!(
             "{:<16} {:>3} walks  |error| mean {:>5.2} %  median {:>5.2} %  p90 {:>5.2} %  max {:>5.2} %",
-            "all", s.n, s.mean, s.median, s.p90, s.max
+            "all",
+            s.n,
+            Num(s.mean),
+            Num(s.median),
+            Num(s.p90),
+            Num(s.max)
         );
         for (m, v) in &by_mode {
             let s = stats(v);
             println!(
                 "{:<16} {:>3} walks  |error| mean {:>5.2} %  median {:>5.2} %  p90 {:>5.2} %  max {:>5.2} %",
-                m, s.n, s.mean, s.median, s.p90, s.max
+                m,
+                s.n,
+                Num(s.mean),
+                Num(s.median),
+                Num(s.p90),
+                Num(s.max)
             );
         }
     }

@@ -56,7 +56,10 @@ pub fn run(a: AttitudeArgs) -> u8 {
         }
     };
     let corr = quat::about_up(-declination.to_radians());
-    let paths = crate::common::expand(&a.paths);
+    let paths = match crate::common::expand(&a.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     let results: Vec<pdr::Result<Row>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))
@@ -250,7 +253,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
         let (settings, calibs) = a.opts.load()?;
         let declination = a.north.declination()?.map_or(0.0, |d| d.0);
         let corr = quat::about_up(-declination.to_radians());
-        let paths = crate::common::expand(&a.paths);
+        let paths = pdr::io::find_recordings(&a.paths)?;
         let results: Vec<pdr::Result<HeadingRow>> = paths
             .par_iter()
             .progress_with(crate::common::progress(paths.len(), "recordings"))

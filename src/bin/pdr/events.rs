@@ -92,6 +92,10 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
+    crate::common::check_ext(
+        a.output.as_deref(),
+        if a.json { &["json"] } else { &["csv"] },
+    )?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let d = detect(&rec, &a.opts)?;
     for n in &d.notes {
@@ -102,10 +106,7 @@ fn go(a: Args) -> pdr::Result<()> {
     } else {
         events_csv(&d.events)
     };
-    match &a.output {
-        Some(p) => crate::attitude::write_file(p, &text)?,
-        None => print!("{text}"),
-    }
+    crate::common::write_output(a.output.as_deref(), &text, "the events")?;
     Ok(())
 }
 
@@ -132,10 +133,10 @@ pub struct EvalArgs {
     #[command(flatten)]
     pub opts: DetectOpts,
     /// Matching tolerance, s.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = crate::positive)]
     pub tolerance: f64,
     /// Parallel jobs (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
     /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
     #[arg(long, value_name = "FILE")]
@@ -160,7 +161,10 @@ struct Row {
 }
 
 pub fn eval(a: EvalArgs) -> u8 {
-    let paths = crate::common::expand(&a.paths);
+    let paths = match crate::common::expand(&a.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     let results: Vec<pdr::Result<Row>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub per_person: bool,
     /// Height in metres for walks that do not state it (tian).
-    #[arg(long, value_name = "METRES")]
+    #[arg(long, value_name = "METRES", value_parser = crate::height)]
     pub height: Option<f64>,
     /// Detector preset.
     #[arg(long, default_value = "default")]
@@ -51,7 +51,10 @@ pub fn run(a: Args) -> u8 {
             return 2;
         }
     };
-    let paths = crate::common::expand(&a.paths);
+    let paths = match crate::common::expand(&a.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     let results: Vec<Result<FitWalk, pdr::Error>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))

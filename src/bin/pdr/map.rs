@@ -16,7 +16,7 @@ pub struct Args {
     /// The map spec or floor folder.
     pub spec: PathBuf,
     /// Draw what pdr understood (free space, obstacles, outside, metre axes) to SVG.
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub render: Option<PathBuf>,
     /// Recordings (or folders of them) whose waypoints to check and draw.
     #[arg(long, value_name = "REC", num_args = 1..)]
@@ -34,7 +34,12 @@ fn go(a: Args) -> pdr::Result<()> {
     let map = pdr::map::load(&a.spec)?;
     let g = &map.grid;
     let mut points: Vec<[f64; 2]> = Vec::new();
-    for p in crate::common::expand(&a.waypoints) {
+    let recs = if a.waypoints.is_empty() {
+        vec![]
+    } else {
+        pdr::io::find_recordings(&a.waypoints)?
+    };
+    for p in recs {
         let rec = pdr::io::read(&p, None)?;
         if let Some(w) = &rec.truth.waypoints {
             points.extend(w.iter().map(|w| [w.x, w.y]));

@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, value_name = "POINTS")]
     pub route: Option<String>,
     /// Length of the random walk, minutes.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, value_parser = crate::positive)]
     pub minutes: f64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

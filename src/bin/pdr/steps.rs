@@ -1,6 +1,5 @@
 //! `pdr steps REC [--preset P] [--settings S] [--profile P] [--height H] [-o steps.csv] [--json]`
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use pdr::steps::{Profile, detect_steps};
@@ -27,7 +26,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
     /// The walker's height in metres (Tian model), overriding the recording's and profile's.
-    #[arg(long, value_name = "METRES")]
+    #[arg(long, value_name = "METRES", value_parser = crate::height)]
     pub height: Option<f64>,
     /// Write the steps as CSV to this file.
     #[arg(short, long, value_name = "FILE")]
@@ -42,6 +41,7 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
+    crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let settings = crate::common::detector_settings(&a.preset, a.settings.as_deref())?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let mut steps = detect_steps(&rec, &settings)?;
@@ -50,10 +50,7 @@ fn go(a: Args) -> pdr::Result<()> {
         let person = rec.meta.extra.get("person").map(String::as_str);
         prof.apply(&mut steps, a.height.or(rec.meta.person_height_m), person)?;
     }
-    if let Some(out) = &a.output {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(out).map_err(|e| pdr::Error::io(out, e))?,
-        );
+    if a.output.is_some() {
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
         let mut text = String::from("t,frequency_hz,acc_range,length_m\n");
         for s in &steps {
@@ -65,8 +62,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 opt(s.length_m)
             ));
         }
-        f.write_all(text.as_bytes())
-            .map_err(|e| pdr::Error::io(out, e))?;
+        crate::common::write_output(a.output.as_deref(), &text, "the steps")?;
     }
     let freqs: Vec<f64> = steps.iter().filter_map(|s| s.frequency_hz).collect();
     let mut f2 = freqs.clone();

@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
-use pdr::eval::Stats;
 use pdr::eval::track::{WaypointError, waypoint_errors};
+use pdr::eval::{Num, Stats};
 use pdr::filter::Start;
+use pdr::io::trajectory::{OutputFormat, TrajectoryRow, trajectory_text};
 use pdr::pipeline::{self, HeadingSource, Options};
 use pdr::steps::heading::HeadingMethod;
 
@@ -20,8 +21,13 @@ pub struct TrackOpts {
     /// clockwise from the map's north), or `anywhere` (particles over the whole map: global
     /// localisation; needs many particles, and the SHS then starts at the first waypoint,
     /// or 0,0 without one).
-    #[arg(long, default_value = "first-waypoint", value_name = "START")]
-    pub start: String,
+    #[arg(
+        long,
+        default_value = "first-waypoint",
+        value_name = "START",
+        allow_hyphen_values = true
+    )]
+    pub start: pdr::filter::StartSpec,
     /// Landmark events: a CSV `t,type[,device][,confidence]` (t on the recording's clock),
     /// `detect` (pdr's detectors, see `pdr events`), or `truth` (the recording's own true
     /// events, e.g. a simulation's: the upper bound). Each event reweights the particles by
@@ -38,7 +44,7 @@ pub struct TrackOpts {
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
     /// The walker's height in metres.
-    #[arg(long, value_name = "METRES")]
+    #[arg(long, value_name = "METRES", value_parser = crate::height)]
     pub height: Option<f64>,
     /// Headings from pdr's attitude filter (ekf) or the phone's rotation vector.
     #[arg(long, default_value = "ekf", value_name = "SOURCE")]
@@ -51,8 +57,7 @@ pub struct TrackOpts {
         long,
         default_value_t = 0.0,
         value_name = "DEG",
-        allow_hyphen_values = true
-    )]
+        allow_hyphen_values = true, value_parser = crate::declination)]
     pub declination: f64,
     #[command(flatten)]
     pub attitude: crate::attitude::AttitudeOpts,
@@ -67,7 +72,7 @@ pub struct TrackOpts {
     #[arg(long, value_name = "SPEC")]
     pub map: Option<PathBuf>,
     /// Particle count.
-    #[arg(long, default_value_t = 2000, value_name = "N")]
+    #[arg(long, default_value_t = 2000, value_name = "N", value_parser = crate::count)]
     pub particles: usize,
     /// Random seed (runs are deterministic for a seed).
     #[arg(long, default_value_t = 1, value_name = "S")]
@@ -128,39 +133,8 @@ impl TrackOpts {
 
     /// The filter's start, the SHS's start point, and the start time.
     pub fn start(&self, rec: &pdr::Recording) -> pdr::Result<(Start, [f64; 2], f64)> {
-        let t_first = rec
-            .stream(pdr::SensorKind::Accelerometer)
-            .and_then(|s| s.t.first().copied())
-            .unwrap_or(0.0);
-        match self.start.as_str() {
-            "first-waypoint" => {
-                let (p, t) = pipeline::first_waypoint(rec)?;
-                return Ok((Start::Point(p), p, t));
-            }
-            "anywhere" => {
-                let p = pipeline::first_waypoint(rec)
-                    .map(|w| w.0)
-                    .unwrap_or([0.0, 0.0]);
-                return Ok((Start::Anywhere, p, t_first));
-            }
-            _ => {}
-        }
-        let bad = || {
-            pdr::Error::Usage(format!(
-                "--start wants first-waypoint, anywhere, x,y or x,y,heading (metres, degrees), got '{}'",
-                self.start
-            ))
-        };
-        let v: Vec<f64> = self
-            .start
-            .split(',')
-            .map(|s| s.trim().parse().map_err(|_| bad()))
-            .collect::<pdr::Result<_>>()?;
-        match v[..] {
-            [x, y] => Ok((Start::Point([x, y]), [x, y], t_first)),
-            [x, y, h] => Ok((Start::Pose([x, y], h.to_radians()), [x, y], t_first)),
-            _ => Err(bad()),
-        }
+        let r = self.start.resolve(rec)?;
+        Ok((r.filter, r.point, r.t0))
     }
 
     /// The events file (if any) and the extra landmarks.
@@ -251,109 +225,6 @@ impl TrackOpts {
     }
 }
 
-/// Trajectory file formats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum OutputFormat {
-    /// `t,x,y,heading[,std_x,std_y]` with a header.
-    Csv,
-    /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
-    /// rotation about the map's up axis from x (east) to the walking direction.
-    Tum,
-    /// GeoJSON: a LineString in WGS84 lon/lat (needs a map with a geographic reference,
-    /// e.g. an ILC floor), the step times in `properties.t_s`.
-    Geojson,
-}
-
-impl OutputFormat {
-    /// `explicit`, else by the output's extension (`.tum`), else CSV.
-    pub fn resolve(explicit: Option<OutputFormat>, out: Option<&std::path::Path>) -> Self {
-        explicit.unwrap_or_else(|| {
-            match out
-                .and_then(|p| p.extension())
-                .map(|e| e.to_string_lossy().to_lowercase())
-            {
-                Some(e) if e == "tum" => OutputFormat::Tum,
-                Some(e) if e == "geojson" => OutputFormat::Geojson,
-                _ => OutputFormat::Csv,
-            }
-        })
-    }
-}
-
-/// One trajectory row: time, position, heading (azimuth, rad) and, from the filter, spread.
-pub struct Row6 {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    pub heading: f64,
-    pub std: Option<[f64; 2]>,
-}
-
-/// The trajectory as text in `format`; GeoJSON needs `geo`.
-pub fn trajectory_text(
-    rows: &[Row6],
-    format: OutputFormat,
-    geo: Option<&pdr::map::vector::GeoRef>,
-) -> pdr::Result<String> {
-    let mut text = String::new();
-    match format {
-        OutputFormat::Geojson => {
-            let geo = geo.ok_or_else(|| {
-                pdr::Error::Usage(
-                    "GeoJSON output needs a map with a geographic reference (an ILC floor folder with geojson_map.json, or a lon/lat GeoJSON plan); write .csv or .tum instead".into(),
-                )
-            })?;
-            let coords: Vec<[f64; 2]> = rows.iter().map(|r| geo.lonlat(r.x, r.y)).collect();
-            let v = serde_json::json!({
-                "type": "FeatureCollection",
-                "features": [{
-                    "type": "Feature",
-                    "geometry": {"type": "LineString", "coordinates": coords},
-                    "properties": {
-                        "name": "pdr trajectory",
-                        "t_s": rows.iter().map(|r| r.t).collect::<Vec<_>>(),
-                    },
-                }],
-            });
-            text = serde_json::to_string(&v).expect("json") + "\n";
-        }
-        OutputFormat::Csv => {
-            let with_std = rows.first().is_some_and(|r| r.std.is_some());
-            text.push_str(if with_std {
-                "t,x,y,heading,std_x,std_y\n"
-            } else {
-                "t,x,y,heading\n"
-            });
-            for r in rows {
-                text.push_str(&format!(
-                    "{:.3},{:.3},{:.3},{:.2}",
-                    r.t,
-                    r.x,
-                    r.y,
-                    r.heading.to_degrees()
-                ));
-                if let Some([sx, sy]) = r.std {
-                    text.push_str(&format!(",{sx:.3},{sy:.3}"));
-                }
-                text.push('\n');
-            }
-        }
-        OutputFormat::Tum => {
-            text.push_str("# t x y z qx qy qz qw (pdr; map metres, x east, y north)\n");
-            for r in rows {
-                // Yaw from the x axis, counter-clockwise; the azimuth is from north, clockwise.
-                let yaw = std::f64::consts::FRAC_PI_2 - r.heading;
-                let (s, c) = (yaw / 2.0).sin_cos();
-                text.push_str(&format!(
-                    "{:.6} {:.4} {:.4} 0 0 0 {:.9} {:.9}\n",
-                    r.t, r.x, r.y, s, c
-                ));
-            }
-        }
-    }
-    Ok(text)
-}
-
 #[derive(clap::Args)]
 #[command(
     after_help = "Examples:\n  pdr track ../shared/data/ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz --map auto --plot traj.svg -o traj.csv\n  pdr track walk.csv --map floor.toml --start 12.5,3.0 --seed 7\n  pdr track walk.csv --no-map -o shs.csv\n\n\
@@ -378,7 +249,7 @@ pub struct Args {
     pub output_format: Option<OutputFormat>,
     /// Draw the trajectories (filter, SHS) and the ground-truth waypoints on the floor plan
     /// to SVG (needs --map).
-    #[arg(long, value_name = "FILE.svg", requires = "map")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path, requires = "map")]
     pub plot: Option<PathBuf>,
 }
 
@@ -387,6 +258,7 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
+    let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let o = a.opts.options()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let (start, shs_start, t0) = a.opts.start(&rec)?;
@@ -394,10 +266,10 @@ fn go(a: Args) -> pdr::Result<()> {
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let mut geo = None;
-    let rows: Vec<Row6> = match &a.opts.map {
+    let rows: Vec<TrajectoryRow> = match &a.opts.map {
         None => shs
             .iter()
-            .map(|p| Row6 {
+            .map(|p| TrajectoryRow {
                 t: p.t,
                 x: p.x,
                 y: p.y,
@@ -443,7 +315,7 @@ fn go(a: Args) -> pdr::Result<()> {
             }
             track
                 .iter()
-                .map(|p| Row6 {
+                .map(|p| TrajectoryRow {
                     t: p.t,
                     x: p.x,
                     y: p.y,
@@ -453,13 +325,56 @@ fn go(a: Args) -> pdr::Result<()> {
                 .collect()
         }
     };
-    let format = OutputFormat::resolve(a.output_format, a.output.as_deref());
     let text = trajectory_text(&rows, format, geo.as_ref())?;
-    match &a.output {
-        Some(p) => crate::attitude::write_file(p, &text)?,
-        None => print!("{text}"),
+    crate::common::write_output(a.output.as_deref(), &text, "the trajectory")?;
+    if a.output.as_ref().is_some_and(|p| p.as_os_str() != "-") {
+        headline(&rec, &rows, a.opts.map.is_some());
     }
     Ok(())
+}
+
+/// The figures a user wants after `pdr track -o FILE` (on stderr): steps, time, distance,
+/// and the errors at the recording's waypoints when it has them.
+fn headline(rec: &pdr::Recording, rows: &[TrajectoryRow], filter: bool) {
+    let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
+        return;
+    };
+    let walked: f64 = rows
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum();
+    eprintln!(
+        "{}: {} steps over {:.1} s, {:.1} m walked ({})",
+        rec.name,
+        rows.len() - 1,
+        last.t - first.t,
+        walked,
+        if filter {
+            "particle filter on the map"
+        } else {
+            "step-and-heading, no map"
+        }
+    );
+    if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
+        let pts: Vec<pdr::filter::TrackPoint> = rows
+            .iter()
+            .map(|r| pdr::filter::TrackPoint {
+                t: r.t,
+                x: r.x,
+                y: r.y,
+                heading: r.heading,
+            })
+            .collect();
+        let e = waypoint_errors(&pts, wps);
+        let s = Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
+        eprintln!(
+            "error at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
+            s.n,
+            Num(s.mean),
+            Num(s.median),
+            Num(s.max)
+        );
+    }
 }
 
 /// Says on stderr when the cloud had to pass a wall or be re-seeded.
@@ -497,10 +412,10 @@ pub struct EvalArgs {
     #[arg(long)]
     pub json: bool,
     /// Draw the pooled error CDF of each method (SHS, filter, smoothed) to SVG.
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot_cdf: Option<PathBuf>,
     /// Parallel jobs (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
     /// Also write one CSV row per recording (name, floor, n, and mean/median/p75/p90/max
     /// per method) to this file.
@@ -539,7 +454,10 @@ pub fn eval(a: EvalArgs) -> u8 {
             return 2;
         }
     };
-    let paths = crate::common::expand(&a.paths);
+    let paths = match crate::common::expand(&a.paths) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
     if a.opts.events.is_some() && !a.opts.events_per_recording() && paths.len() != 1 {
         eprintln!(
             "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)"
@@ -750,7 +668,7 @@ pub fn eval(a: EvalArgs) -> u8 {
             }
             text.push('\n');
         }
-        if let Err(e) = crate::attitude::write_file(out, &text) {
+        if let Err(e) = std::fs::write(out, &text).map_err(|e| pdr::Error::io(out, e)) {
             eprintln!("{e}");
             return 2;
         }
@@ -773,14 +691,47 @@ pub fn eval(a: EvalArgs) -> u8 {
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
+        let captions = [
+            "SHS: step-and-heading, no map",
+            "PF: particle filter on the map",
+            "smooth: the filter's smoothed trajectory",
+        ];
         println!(
-            "error at waypoints, metres (SHS: step-and-heading, no map; PF: particle filter on the map; smooth: its smoothed trajectory)"
+            "error at waypoints, metres ({})",
+            captions[..methods].join("; ")
         );
-        print!("{:<18} {:>5}", "", "n");
+        // One row per recording: n and each method's mean.
+        print!("{:<28} {:<6} {:>4}", "recording", "floor", "n");
         for (_, name) in METHODS.iter().take(methods) {
+            print!(" {:>11}", format!("{name} mean"));
+        }
+        println!();
+        for r in &rows {
+            print!(
+                "{:<28} {:<6} {:>4}",
+                r.name,
+                r.floor.as_deref().unwrap_or("-"),
+                r.errors.first().map_or(0, |e| e.len())
+            );
+            for (k, _) in METHODS.iter().take(methods) {
+                print!(
+                    " {:>11.2}",
+                    Num(r.stats.get(k).map_or(f64::NAN, |s| s.mean))
+                );
+            }
+            println!();
+        }
+        println!();
+        print!("{:<18} {:>5}", "pooled", "");
+        for (_, name) in METHODS.iter().take(methods) {
+            print!(" | {name:<34}");
+        }
+        println!();
+        print!("{:<18} {:>5}", "", "n");
+        for _ in METHODS.iter().take(methods) {
             print!(
                 " | {:>6} {:>6} {:>6} {:>6} {:>6}",
-                name, "median", "p75", "p90", "max"
+                "mean", "median", "p75", "p90", "max"
             );
         }
         println!();
@@ -789,7 +740,11 @@ pub fn eval(a: EvalArgs) -> u8 {
             for s in st {
                 print!(
                     " | {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2}",
-                    s.mean, s.median, s.p75, s.p90, s.max
+                    Num(s.mean),
+                    Num(s.median),
+                    Num(s.p75),
+                    Num(s.p90),
+                    Num(s.max)
                 );
             }
             println!();

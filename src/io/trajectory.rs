@@ -1,0 +1,162 @@
+//! Trajectory files: CSV (`t,x,y,heading[,std_x,std_y]`), TUM and GeoJSON.
+//!
+//! Headings in files are degrees clockwise from the map's north; inside pdr radians.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// Trajectory file formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    /// `t,x,y,heading[,std_x,std_y]` with a header.
+    Csv,
+    /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
+    /// rotation about the map's up axis from x (east) to the walking direction.
+    Tum,
+    /// GeoJSON: a LineString in WGS84 lon/lat (needs a map with a geographic reference,
+    /// e.g. an ILC floor), the step times in `properties.t_s`.
+    Geojson,
+}
+
+impl std::str::FromStr for OutputFormat {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "csv" => Ok(OutputFormat::Csv),
+            "tum" => Ok(OutputFormat::Tum),
+            "geojson" | "json" => Ok(OutputFormat::Geojson),
+            _ => Err(Error::Usage(format!(
+                "unknown trajectory format '{s}': csv, tum or geojson"
+            ))),
+        }
+    }
+}
+
+impl OutputFormat {
+    /// `explicit`, else by the output's extension: `.csv`, `.tum`, `.geojson`; standard
+    /// output (`-` or none) is CSV. Any other extension is refused, so that a typo never
+    /// writes CSV into `out.xyz`.
+    pub fn resolve(explicit: Option<OutputFormat>, out: Option<&Path>) -> Result<Self> {
+        if let Some(f) = explicit {
+            return Ok(f);
+        }
+        let Some(p) = out.filter(|p| p.as_os_str() != "-") else {
+            return Ok(OutputFormat::Csv);
+        };
+        let ext = p
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "csv" => Ok(OutputFormat::Csv),
+            "tum" => Ok(OutputFormat::Tum),
+            "geojson" => Ok(OutputFormat::Geojson),
+            _ => Err(Error::invalid(
+                p,
+                "a trajectory file is .csv, .tum or .geojson (or name the format explicitly)",
+            )),
+        }
+    }
+}
+
+/// One trajectory row: time, position, heading (azimuth, rad) and, from the filter, spread.
+pub struct TrajectoryRow {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+    pub std: Option<[f64; 2]>,
+}
+
+/// The trajectory as text in `format`; GeoJSON needs `geo`.
+pub fn trajectory_text(
+    rows: &[TrajectoryRow],
+    format: OutputFormat,
+    geo: Option<&crate::map::vector::GeoRef>,
+) -> Result<String> {
+    let mut text = String::new();
+    match format {
+        OutputFormat::Geojson => {
+            let geo = geo.ok_or_else(|| {
+                Error::Usage(
+                    "GeoJSON output needs a map with a geographic reference (an ILC floor folder with geojson_map.json, or a lon/lat GeoJSON plan); write .csv or .tum instead".into(),
+                )
+            })?;
+            let coords: Vec<[f64; 2]> = rows.iter().map(|r| geo.lonlat(r.x, r.y)).collect();
+            let v = serde_json::json!({
+                "type": "FeatureCollection",
+                "features": [{
+                    "type": "Feature",
+                    "geometry": {"type": "LineString", "coordinates": coords},
+                    "properties": {
+                        "name": "pdr trajectory",
+                        "t_s": rows.iter().map(|r| r.t).collect::<Vec<_>>(),
+                    },
+                }],
+            });
+            text = serde_json::to_string(&v).expect("json") + "\n";
+        }
+        OutputFormat::Csv => {
+            let with_std = rows.first().is_some_and(|r| r.std.is_some());
+            text.push_str(if with_std {
+                "t,x,y,heading,std_x,std_y\n"
+            } else {
+                "t,x,y,heading\n"
+            });
+            for r in rows {
+                text.push_str(&format!(
+                    "{:.3},{:.3},{:.3},{:.2}",
+                    r.t,
+                    r.x,
+                    r.y,
+                    r.heading.to_degrees()
+                ));
+                if let Some([sx, sy]) = r.std {
+                    text.push_str(&format!(",{sx:.3},{sy:.3}"));
+                }
+                text.push('\n');
+            }
+        }
+        OutputFormat::Tum => {
+            text.push_str("# t x y z qx qy qz qw (pdr; map metres, x east, y north)\n");
+            for r in rows {
+                // Yaw from the x axis, counter-clockwise; the azimuth is from north, clockwise.
+                let yaw = std::f64::consts::FRAC_PI_2 - r.heading;
+                let (s, c) = (yaw / 2.0).sin_cos();
+                text.push_str(&format!(
+                    "{:.6} {:.4} {:.4} 0 0 0 {:.9} {:.9}\n",
+                    r.t, r.x, r.y, s, c
+                ));
+            }
+        }
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn format_from_the_extension_and_refusals() {
+        let r = |p: &str| OutputFormat::resolve(None, Some(Path::new(p)));
+        assert_eq!(r("a.csv").unwrap(), OutputFormat::Csv);
+        assert_eq!(r("a.TUM").unwrap(), OutputFormat::Tum);
+        assert_eq!(r("a.geojson").unwrap(), OutputFormat::Geojson);
+        assert_eq!(r("-").unwrap(), OutputFormat::Csv);
+        assert!(r("out.xyz").unwrap_err().to_string().contains("out.xyz"));
+        assert!(r("traj").is_err());
+        let f = OutputFormat::resolve(Some(OutputFormat::Tum), Some(Path::new("x.txt")));
+        assert_eq!(f.unwrap(), OutputFormat::Tum);
+        let rows = [TrajectoryRow {
+            t: 1.0,
+            x: 2.0,
+            y: 3.0,
+            heading: std::f64::consts::FRAC_PI_2,
+            std: None,
+        }];
+        let csv = trajectory_text(&rows, OutputFormat::Csv, None).unwrap();
+        assert_eq!(csv, "t,x,y,heading\n1.000,2.000,3.000,90.00\n");
+    }
+}
