@@ -45,7 +45,7 @@ pub fn line_of(text: &str, offset: Option<usize>) -> usize {
 
 /// Reads `path` as TOML into `T`; `what` names the kind of file in errors.
 pub fn load_toml<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     toml::from_str(&text).map_err(|e| {
         Error::parse(
             path,

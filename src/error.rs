@@ -30,6 +30,10 @@ pub enum Error {
         sensor: String,
         available: String,
     },
+    /// The recording lacks the ground truth an evaluation needs. Batch evaluations skip
+    /// such recordings (and say so) instead of failing on them.
+    #[error("{}: {what}", path.display())]
+    NoTruth { path: PathBuf, what: String },
     /// Bad command-line usage or settings.
     #[error("{0}")]
     Usage(String),
@@ -48,6 +52,13 @@ impl Error {
         Error::Invalid {
             path: path.to_path_buf(),
             msg: msg.into(),
+        }
+    }
+
+    pub fn no_truth(path: &Path, what: impl Into<String>) -> Self {
+        Error::NoTruth {
+            path: path.to_path_buf(),
+            what: what.into(),
         }
     }
 

@@ -189,3 +189,167 @@ fn eval_track_tables_label_every_column() {
         "{header}"
     );
 }
+
+#[test]
+fn flags_win_over_settings_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let pf = dir.path().join("pf.toml");
+    std::fs::write(&pf, "particles = 300\nseed = 9\n").unwrap();
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
+    let particles = |extra: &[&str]| {
+        let mut a = vec![
+            "eval",
+            "track",
+            rec.to_str().unwrap(),
+            "--map",
+            "auto",
+            "--json",
+            "--pf-settings",
+            pf.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        common::f(&v["recordings"][0]["mean_particles"])
+    };
+    assert_eq!(particles(&[]), 300.0);
+    assert!(particles(&["--particles", "5000"]) > 1000.0);
+}
+
+#[test]
+fn a_byte_order_mark_is_ignored_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let bom = "\u{feff}";
+    let mut csv = format!("{bom}t,ax,ay,az,gx,gy,gz\n");
+    for i in 0..500 {
+        csv.push_str(&format!(
+            "{:.2},0.1,0.2,9.8,0.01,0.02,0.03\n",
+            i as f64 * 0.01
+        ));
+    }
+    let p = dir.path().join("walk.csv");
+    std::fs::write(&p, &csv).unwrap();
+    for fmt in ["auto", "csv"] {
+        let r = pdr(&["info", "--format", fmt, p.to_str().unwrap(), "--json"]);
+        assert_eq!(r.code, 0, "--format {fmt}: {}", r.stderr);
+        assert!(r.stdout.contains("\"samples\": 500"), "{}", r.stdout);
+    }
+    // An ILC trace, gzipped after the mark.
+    let ilc = fixture("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
+    let mut text = String::new();
+    use std::io::{Read, Write};
+    flate2::read::GzDecoder::new(std::fs::File::open(&ilc).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(format!("{bom}{text}").as_bytes()).unwrap();
+    let p = dir.path().join("trace.txt.gz");
+    std::fs::write(&p, gz.finish().unwrap()).unwrap();
+    let r = pdr(&["info", p.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("4 waypoints"), "{}", r.stdout);
+    // Settings and events files.
+    let s = dir.path().join("s.toml");
+    std::fs::write(&s, format!("{bom}walk_std = 0.5\n")).unwrap();
+    let r = pdr(&[
+        "steps",
+        p.to_str().unwrap(),
+        "--settings",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let ev = dir.path().join("ev.csv");
+    std::fs::write(&ev, format!("{bom}t,type\n1574581116,door\n")).unwrap();
+    let r = pdr(&[
+        "track",
+        p.to_str().unwrap(),
+        "--map",
+        fixtures().join("ilc/site1/B1").to_str().unwrap(),
+        "--events",
+        ev.to_str().unwrap(),
+        "-o",
+        "-",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+#[test]
+fn events_start_at_the_recording_and_speak_one_vocabulary() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("walk");
+    let r = pdr(&["simulate", "--minutes", "1", "-o", sim.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = pdr(&["events", sim.to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let events = v["events"].as_array().unwrap();
+    assert!(!events.is_empty());
+    for e in events {
+        // The CSV's column is `type`: so is the JSON key.
+        assert!(e["type"].is_string() && e.get("kind").is_none(), "{e}");
+        assert!(
+            common::f(&e["t"]) >= 0.0,
+            "an event before the first sample: {e}"
+        );
+    }
+    // Types without truth (turns, on this simulator) have no precision or recall.
+    let r = pdr(&["eval", "events", sim.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(!r.stdout.contains("NaN"), "{}", r.stdout);
+    let turn = r.stdout.lines().find(|l| l.starts_with("turn_"));
+    assert!(turn.is_none_or(|l| l.contains("no truth")), "{}", r.stdout);
+    let r = pdr(&["eval", "events", sim.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    for (k, c) in v["pooled"].as_object().unwrap() {
+        if c["truth"] == 0 {
+            assert!(
+                c["recall"].is_null() && c["precision"].is_null(),
+                "{k}: {c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_batch_skips_recordings_without_truth_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    // An Oxford walk with foot-switch truth, and a plain CSV without any.
+    let ox = fixture("oxford-steps/optimisation/Samsung_Jamie_Hard_InHand_1");
+    let dst = dir.path().join("Samsung_Jamie_Hard_InHand_1");
+    std::fs::create_dir(&dst).unwrap();
+    for f in std::fs::read_dir(&ox).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, dst.join(f.file_name().unwrap())).unwrap();
+    }
+    let mut csv = String::from("t,ax,ay,az\n");
+    for i in 0..300 {
+        csv.push_str(&format!("{:.2},0,0,9.81\n", i as f64 * 0.01));
+    }
+    std::fs::write(dir.path().join("plain.csv"), csv).unwrap();
+    // A folder with only a step counter (the Oxford set's _Patient folders) is no recording.
+    let patient = dir.path().join("_Patient_1");
+    std::fs::create_dir(&patient).unwrap();
+    std::fs::copy(
+        dst.join("stepcounter.csv.gz"),
+        patient.join("stepcounter.csv.gz"),
+    )
+    .unwrap();
+    let r = pdr(&["eval", "steps", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(v["recordings"].as_array().unwrap().len(), 1);
+    assert_eq!(v["skipped"].as_array().unwrap().len(), 1);
+    assert!(
+        r.stderr.contains("plain.csv: has no ground-truth steps"),
+        "{}",
+        r.stderr
+    );
+    // Named alone, the recording without truth is an error.
+    let r = pdr(&[
+        "eval",
+        "steps",
+        dir.path().join("plain.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+}

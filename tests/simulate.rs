@@ -65,13 +65,41 @@ fn a_simulated_walk_goes_through_every_command() {
     assert!(pf < 0.8 * shs, "filter {pf} m vs SHS {shs} m");
     assert!(with < pf, "with door events {with} m, without {pf} m");
     // Bad input: a route through a wall.
+    let other = dir.path().join("other");
     let r = pdr(&[
         "simulate",
         "--route",
         "2,10;8.05,4",
         "-o",
-        out.to_str().unwrap(),
+        other.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("no walkable path"), "{}", r.stderr);
+    // An existing walk is not overwritten without --force; the flags win over the file.
+    let before = std::fs::read(out.join("phone.csv")).unwrap();
+    let r = pdr(&["simulate", "--minutes", "1", "-o", out.to_str().unwrap()]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--force"), "{}", r.stderr);
+    assert_eq!(std::fs::read(out.join("phone.csv")).unwrap(), before);
+    let settings = dir.path().join("sim.toml");
+    std::fs::write(&settings, "minutes = 3.0\nseed = 5\n").unwrap();
+    let r = pdr(&[
+        "simulate",
+        "--minutes",
+        "1",
+        "--settings",
+        settings.to_str().unwrap(),
+        "--force",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let info = common::info_json(&out);
+    let dur = f(&common::stream(&info, "accelerometer")["duration_s"]);
+    assert!(
+        dur < 90.0,
+        "--minutes 1 must win over the file's 3: {dur} s"
+    );
+    let written = std::fs::read_to_string(out.join("sim.toml")).unwrap();
+    assert!(written.contains("seed = 5"), "{written}");
 }

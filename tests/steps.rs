@@ -15,12 +15,19 @@ fn eval_json(args: &[&str]) -> serde_json::Value {
 fn oxford_counts_default_and_thesis() {
     let ox = data().join("oxford-steps/optimisation");
     let ox = ox.to_str().unwrap();
-    // The four _Patient folders lack data or truth: they fail, the rest is evaluated (exit 1).
+    // The four _Patient folders lack data (three, not recordings then) or truth (one,
+    // skipped and said): the README's example runs with exit 0.
     let r = pdr(&["eval", "steps", ox, "--json"]);
-    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["recordings"].as_array().unwrap().len(), 48);
-    assert_eq!(v["failed"].as_array().unwrap().len(), 4);
+    assert_eq!(v["failed"].as_array().unwrap().len(), 0);
+    assert_eq!(v["skipped"].as_array().unwrap().len(), 1);
+    assert!(
+        r.stderr.contains("_Patient_3: has no ground-truth steps"),
+        "{}",
+        r.stderr
+    );
     let s = &v["summary"];
     let mean = f(&s["abs_count_error_pct"]["mean"]);
     let max = f(&s["abs_count_error_pct"]["max"]);
@@ -31,7 +38,7 @@ fn oxford_counts_default_and_thesis() {
     assert!(f1 >= 0.95, "default pooled F1 {f1}");
 
     let r = pdr(&["eval", "steps", ox, "--preset", "thesis", "--json"]);
-    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let mean_t = f(&v["summary"]["abs_count_error_pct"]["mean"]);
     // Measured: 12.9 % (the thesis pipeline undercounts with its 1.2 sd threshold).

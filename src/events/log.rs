@@ -16,7 +16,8 @@ use crate::io::table::Table;
 pub struct Event {
     /// Seconds on the recording's clock.
     pub t: f64,
-    /// Lower case.
+    /// Lower case; `type` in files and JSON, as in the events CSV.
+    #[serde(rename = "type")]
     pub kind: String,
     /// 0..1; 1 for a logged event.
     pub confidence: f64,

@@ -55,8 +55,9 @@ impl StillDetector {
     /// One sample of |acceleration| (m/s²) at `t`.
     pub fn push(&mut self, t: f64, magnitude: f64) -> Option<Event> {
         let (_, sd) = self.stats.push(magnitude)?;
-        // The window covers the last 0.5 s: stillness began at its start.
-        let window = self.stats.count() as f64 / self.rate;
+        // The window's samples span the last 0.5 s: stillness began at its oldest sample
+        // (count - 1 intervals back, so never before the recording's first sample).
+        let window = (self.stats.count() - 1) as f64 / self.rate;
         let still = sd < self.max_std && t - self.last_step > window;
         match (still, self.start) {
             (true, None) => {
@@ -90,6 +91,17 @@ impl StillDetector {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stillness_from_the_first_sample_starts_there_not_before() {
+        let mut d = StillDetector::new(50.0);
+        let mut out = Vec::new();
+        for i in 0..200 {
+            out.extend(d.push(i as f64 / 50.0, 9.81));
+        }
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert_eq!(out[0].t, 0.0, "{:?}", out[0]);
+    }
 
     #[test]
     fn finds_a_pause_between_walking() {

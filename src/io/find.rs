@@ -37,8 +37,15 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
     entries.sort();
     for p in entries {
         if p.is_dir() {
-            if super::detect::detect(&p).is_ok() {
-                out.push(p);
+            if let Ok(format) = super::detect::detect(&p) {
+                // A folder search takes recordings with sensor data: an Oxford folder with
+                // only its step counter (the data set's _Patient folders) is not one. Named
+                // on the command line, the reader says what is missing.
+                let no_data = format == super::Format::Oxford
+                    && super::text::find_in(&p, "accelerometer.csv").is_none();
+                if !no_data {
+                    out.push(p);
+                }
             } else if depth < 6 {
                 collect(&p, out, depth + 1);
             }

@@ -85,7 +85,7 @@ fn files(path: &Path) -> Result<HashMap<String, Vec<u8>>> {
             entry
                 .read_to_end(&mut buf)
                 .map_err(|e| Error::invalid(path, format!("{name} in the zip: {e}")))?;
-            out.insert(name, buf);
+            out.insert(name, super::text::strip_bom(buf));
         }
     }
     Ok(out)

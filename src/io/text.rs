@@ -17,8 +17,34 @@ pub fn load(path: &Path) -> Result<Vec<u8>> {
     decode(path, raw)
 }
 
-/// Like [`load`] for bytes already in memory; `path` is only used in messages.
+/// The UTF-8 byte-order mark some editors (and Excel) put at the start of a text file.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// `data` without a leading UTF-8 byte-order mark.
+pub fn strip_bom(mut data: Vec<u8>) -> Vec<u8> {
+    if data.starts_with(BOM) {
+        data.drain(..BOM.len());
+    }
+    data
+}
+
+/// A whole text file (settings, map specs, landmarks) as UTF-8, byte-order mark removed.
+pub fn read_text(path: &Path) -> Result<String> {
+    let raw = strip_bom(std::fs::read(path).map_err(|e| Error::io(path, e))?);
+    String::from_utf8(raw).map_err(|e| {
+        let line =
+            memchr::memchr_iter(b'\n', &e.as_bytes()[..e.utf8_error().valid_up_to()]).count() + 1;
+        Error::parse(path, line, "expected UTF-8 text, found bytes that are not")
+    })
+}
+
+/// Like [`load`] for bytes already in memory; `path` is only used in messages. A leading
+/// UTF-8 byte-order mark is removed (after decompression).
 pub fn decode(path: &Path, raw: Vec<u8>) -> Result<Vec<u8>> {
+    decode_raw(path, raw).map(strip_bom)
+}
+
+fn decode_raw(path: &Path, raw: Vec<u8>) -> Result<Vec<u8>> {
     if raw.is_empty() {
         return Err(Error::parse(
             path,

@@ -50,7 +50,7 @@ pub fn load(path: &Path) -> Result<Vec<Landmark>> {
 }
 
 fn load_geojson(path: &Path) -> Result<Vec<Landmark>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| Error::parse(path, e.line(), e.to_string()))?;
     let features = v["features"]

@@ -158,7 +158,7 @@ pub fn load_ilc_floor(dir: &Path) -> Result<FloorMap> {
             "not a map: a map folder needs floor_image.png and floor_info.json (ILC), or give a map spec .toml",
         ));
     }
-    let text = std::fs::read_to_string(&info_path).map_err(|e| Error::io(&info_path, e))?;
+    let text = crate::io::text::read_text(&info_path)?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| Error::parse(&info_path, e.line(), e.to_string()))?;
     let get = |k: &str| v["map_info"][k].as_f64();

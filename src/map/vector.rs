@@ -108,7 +108,7 @@ fn bbox(floor: &[Polygon]) -> ([f64; 2], [f64; 2]) {
 
 /// The floor outline's polygons and the others'.
 fn read_polygons(path: &Path) -> Result<(Vec<Polygon>, Vec<Polygon>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::text::read_text(path)?;
     let gj: GeoJson = text
         .parse()
         .map_err(|e| Error::invalid(path, format!("not GeoJSON: {e}")))?;

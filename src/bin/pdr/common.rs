@@ -75,7 +75,7 @@ where
     let Some(f) = file else {
         return Ok(preset);
     };
-    let text = std::fs::read_to_string(f).map_err(|e| Error::io(f, e))?;
+    let text = pdr::io::text::read_text(f)?;
     let over: toml::Table = toml::from_str(&text).map_err(|e| {
         Error::parse(
             f,
@@ -108,17 +108,34 @@ where
     })
 }
 
-/// Prints a failure list at the end of a batch and returns the exit code.
+/// Prints a failure list at the end of a batch and returns the exit code. Recordings that
+/// lack the ground truth the evaluation needs are skipped (said on stderr), not failures,
+/// unless every recording was: a folder of mixed recordings evaluates what it can.
 pub fn batch_code(failures: &[(PathBuf, Error)], total: usize) -> u8 {
-    for (_, e) in failures {
+    let (skipped, failed): (Vec<_>, Vec<_>) = failures
+        .iter()
+        .partition(|(_, e)| matches!(e, Error::NoTruth { .. }));
+    for (_, e) in &failed {
         eprintln!("{e}");
     }
-    if failures.is_empty() {
-        0
-    } else if failures.len() == total {
+    if !skipped.is_empty() && skipped.len() < total {
+        eprintln!(
+            "skipped {} recording(s) without the ground truth to evaluate against:",
+            skipped.len()
+        );
+        for (_, e) in &skipped {
+            eprintln!("  {e}");
+        }
+    }
+    if failures.len() == total {
+        for (_, e) in skipped.iter().filter(|_| failed.is_empty()) {
+            eprintln!("{e}");
+        }
         2
+    } else if failed.is_empty() {
+        0
     } else {
-        eprintln!("{} of {total} recordings failed", failures.len());
+        eprintln!("{} of {total} recordings failed", failed.len());
         1
     }
 }
@@ -154,7 +171,17 @@ pub fn finish(r: Result<(), Error>) -> u8 {
 pub fn failures_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
     failures
         .iter()
+        .filter(|(_, e)| !matches!(e, Error::NoTruth { .. }))
         .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "error": e.to_string()}))
+        .collect()
+}
+
+/// The `skipped` list of a batch's `--json`: recordings without the ground truth needed.
+pub fn skipped_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
+    failures
+        .iter()
+        .filter(|(_, e)| matches!(e, Error::NoTruth { .. }))
+        .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "why": e.to_string()}))
         .collect()
 }
 

@@ -258,7 +258,7 @@ fn steps(a: StepsArgs) -> u8 {
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             let truth = rec.truth.steps.as_deref().ok_or_else(|| {
-                pdr::Error::invalid(p, "has no ground-truth steps to evaluate against")
+                pdr::Error::no_truth(p, "has no ground-truth steps to evaluate against")
             })?;
             let truth = step_eval::debounce(truth, a.truth_debounce);
             let det: Vec<f64> = detect_steps(&rec, &settings)?.iter().map(|s| s.t).collect();
@@ -310,6 +310,7 @@ fn steps(a: StepsArgs) -> u8 {
             "summary": group(&all),
             "per_carrying_mode": by_mode.iter().map(|(k, v)| (k.clone(), group(v))).collect::<BTreeMap<_, _>>(),
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -444,7 +445,7 @@ fn dist(a: DistanceArgs) -> u8 {
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             let truth = rec.truth.distance_m.ok_or_else(|| {
-                pdr::Error::invalid(p, "has no true walked distance to evaluate against")
+                pdr::Error::no_truth(p, "has no true walked distance to evaluate against")
             })?;
             let mut st = detect_steps(&rec, &settings)?;
             let person = rec.meta.extra.get("person").cloned();
@@ -493,6 +494,7 @@ fn dist(a: DistanceArgs) -> u8 {
             "summary": {"abs_error_pct": stats(&all), "mean_signed_error_pct": pdr::eval::mean(all.iter().map(|r| r.score.error_pct))},
             "per_carrying_mode": by_mode.iter().map(|(k, v)| (k.clone(), serde_json::json!({"abs_error_pct": stats(v)}))).collect::<BTreeMap<_, _>>(),
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {

@@ -70,7 +70,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
                 .clone()
                 .or_else(|| rec.truth.orientation.clone())
                 .ok_or_else(|| {
-                    pdr::Error::invalid(
+                    pdr::Error::no_truth(
                         p,
                         "has no reference orientation; give one with --truth groundtruth.csv",
                     )
@@ -168,6 +168,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
             "recordings": rows,
             "summary": summary,
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -260,7 +261,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
             .map(|p| {
                 let rec = pdr::io::read(p, a.format.0)?;
                 let reference = rec.truth.orientation.clone().ok_or_else(|| {
-                    pdr::Error::invalid(
+                    pdr::Error::no_truth(
                         p,
                         "has no reference trajectory to evaluate headings against",
                     )
@@ -299,6 +300,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
         let v = serde_json::json!({
             "recordings": rows,
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {

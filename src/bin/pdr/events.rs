@@ -237,18 +237,28 @@ pub fn eval(a: EvalArgs) -> u8 {
             a as f64 / b as f64
         }
     };
+    // Without any truth of a type (a data set that does not label it), precision is as
+    // unknown as recall: null, not 0.
+    let precision = |c: &Counts| {
+        if c.truth == 0 {
+            f64::NAN
+        } else {
+            ratio(c.matched, c.detected)
+        }
+    };
     let offsets: Vec<f64> = rows.iter().filter_map(|r| r.offset_error_s).collect();
     if a.json {
         let v = serde_json::json!({
             "recordings": rows,
             "pooled": pooled.iter().map(|(k, c)| (k.clone(), serde_json::json!({
                 "truth": c.truth, "detected": c.detected, "matched": c.matched,
-                "precision": ratio(c.matched, c.detected), "recall": ratio(c.matched, c.truth),
+                "precision": precision(c), "recall": ratio(c.matched, c.truth),
                 "per_minute": c.detected as f64 / minutes.max(1e-9),
             }))).collect::<serde_json::Map<_, _>>(),
             "minutes": minutes,
             "max_abs_offset_error_s": offsets.iter().map(|o| o.abs()).fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v)))),
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -259,18 +269,26 @@ pub fn eval(a: EvalArgs) -> u8 {
             a.tolerance
         );
         println!(
-            "{:<14} {:>6} {:>8} {:>8} {:>9} {:>7} {:>8}",
+            "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8}",
             "type", "truth", "detected", "matched", "precision", "recall", "per min"
         );
         for (k, c) in &pooled {
+            // Precision needs detections, recall needs truth: say which is missing.
+            let cell = |x: f64, none: &str| {
+                if x.is_finite() {
+                    format!("{x:.3}")
+                } else {
+                    none.to_string()
+                }
+            };
             println!(
-                "{:<14} {:>6} {:>8} {:>8} {:>9.3} {:>7.3} {:>8.2}",
+                "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8.2}",
                 k,
                 c.truth,
                 c.detected,
                 c.matched,
-                ratio(c.matched, c.detected),
-                ratio(c.matched, c.truth),
+                cell(precision(c), if c.truth == 0 { "no truth" } else { "none" }),
+                cell(ratio(c.matched, c.truth), "no truth"),
                 c.detected as f64 / minutes.max(1e-9)
             );
         }

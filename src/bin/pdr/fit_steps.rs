@@ -63,7 +63,7 @@ pub fn run(a: Args) -> u8 {
             let d = rec
                 .truth
                 .distance_m
-                .ok_or_else(|| pdr::Error::invalid(p, "has no true walked distance"))?;
+                .ok_or_else(|| pdr::Error::no_truth(p, "has no true walked distance to fit on"))?;
             let steps = pdr::steps::detect_steps(&rec, &settings)?;
             let terms = a
                 .model

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk1                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map floor.toml --route 2,10;30,10;30,4 -o along\n  pdr track walk1 --map walk1/map.toml --events walk1/truth_events.csv\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk1                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map floor.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk1 --map walk1/map.toml --events walk1/truth_events.csv\n\n\
 OUT is a folder: phone.csv and watch.csv (pdr's CSV, one device each; the watch's clock is \
 offset, see sim.toml), truth_positions.csv (t,x,y,heading per step), truth_steps.csv, \
 truth_events.csv (t,type: door, still), sim.toml (the settings), and the map as map.toml + \
@@ -18,20 +18,25 @@ pub struct Args {
     pub map: Option<PathBuf>,
     /// Walk this route (map points `x,y;x,y;...`, joined by shortest free paths) instead of
     /// a random walk through the doors.
-    #[arg(long, value_name = "POINTS")]
+    /// (Quote it in a shell: `;` separates commands there.)
+    #[arg(long, value_name = "POINTS", allow_hyphen_values = true)]
     pub route: Option<String>,
-    /// Length of the random walk, minutes.
-    #[arg(long, default_value_t = 5.0, value_parser = crate::positive)]
-    pub minutes: f64,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Length of the random walk, minutes [default: 5, or the settings file's].
+    #[arg(long, value_parser = crate::positive)]
+    pub minutes: Option<f64>,
+    /// Random seed [default: 1, or the settings file's].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// A TOML file with simulator settings (cadence, step length, pauses, clock offset, ...;
-    /// see README).
+    /// see the docs). Options given on the command line win over the file.
     #[arg(long, value_name = "FILE")]
     pub settings: Option<PathBuf>,
-    /// The output folder.
+    /// The output folder (refused when it exists and is not empty, unless --force).
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
+    /// Overwrite the output folder's files.
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(a: Args) -> u8 {
@@ -39,23 +44,37 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
-    if !(a.minutes > 0.0 && a.minutes <= 600.0) {
-        return Err(pdr::Error::Usage(format!(
-            "--minutes must be within 0..600, got {}",
-            a.minutes
-        )));
+    let occupied =
+        a.output.is_file() || std::fs::read_dir(&a.output).is_ok_and(|mut d| d.next().is_some());
+    if occupied && !a.force {
+        return Err(pdr::Error::invalid(
+            &a.output,
+            "exists and is not empty; choose another folder, or pass --force to overwrite its files",
+        ));
     }
     let map = match &a.map {
         Some(p) => pdr::map::load(p)?,
         None => pdr::sim::floor::bundled(),
     };
     let route = a.route.as_deref().map(parse_route).transpose()?;
-    let base = pdr::sim::SimSettings {
-        minutes: a.minutes,
-        seed: a.seed,
-        ..Default::default()
-    };
-    let s = crate::common::toml_settings(base, a.settings.as_deref(), "simulator settings")?;
+    // The file's values on the defaults, then the command line's on top.
+    let mut s = crate::common::toml_settings(
+        pdr::sim::SimSettings::default(),
+        a.settings.as_deref(),
+        "simulator settings",
+    )?;
+    if let Some(m) = a.minutes {
+        s.minutes = m;
+    }
+    if let Some(seed) = a.seed {
+        s.seed = seed;
+    }
+    if !(s.minutes > 0.0 && s.minutes <= 600.0) {
+        return Err(pdr::Error::Usage(format!(
+            "a simulated walk lasts more than 0 and at most 600 minutes, got {}",
+            s.minutes
+        )));
+    }
     let sim = pdr::sim::simulate(&map, route.as_deref(), &s)?;
     sim.write(&a.output)?;
     pdr::map::save(&map, &a.output, "map")?;

@@ -71,13 +71,15 @@ pub struct TrackOpts {
     /// (an ILC trace's own floor).
     #[arg(long, value_name = "SPEC")]
     pub map: Option<PathBuf>,
-    /// Particle count.
-    #[arg(long, default_value_t = 2000, value_name = "N", value_parser = crate::count)]
-    pub particles: usize,
-    /// Random seed (runs are deterministic for a seed).
-    #[arg(long, default_value_t = 1, value_name = "S")]
-    pub seed: u64,
-    /// A TOML file with particle-filter settings (noises, spreads; see README).
+    /// Particle count (the most, with adaptive KLD-sampling) [default: 2000, or the settings
+    /// file's].
+    #[arg(long, value_name = "N", value_parser = crate::count)]
+    pub particles: Option<usize>,
+    /// Random seed: runs are deterministic for a seed [default: 1, or the settings file's].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// A TOML file with particle-filter settings (noises, spreads; see the docs). Options
+    /// given on the command line win over the file.
     #[arg(long, value_name = "FILE")]
     pub pf_settings: Option<PathBuf>,
     /// Smoothed trajectory from the particles' ancestry: `off`, `all` (offline, the whole
@@ -111,12 +113,10 @@ impl TrackOpts {
         })
     }
 
-    /// The filter settings: --particles, --seed, then the settings file, then --smooth
-    /// (`smoothing` when neither says).
+    /// The filter settings: the defaults (smoothing `smoothing`), the settings file on top,
+    /// then the command line's --particles, --seed and --smooth: flags win over files.
     pub fn pf(&self, smoothing: pdr::filter::Smoothing) -> pdr::Result<pdr::filter::PfSettings> {
         let base = pdr::filter::PfSettings {
-            particles: self.particles,
-            seed: self.seed,
             smoothing,
             ..Default::default()
         };
@@ -125,6 +125,12 @@ impl TrackOpts {
             self.pf_settings.as_deref(),
             "particle-filter settings",
         )?;
+        if let Some(n) = self.particles {
+            s.particles = n;
+        }
+        if let Some(seed) = self.seed {
+            s.seed = seed;
+        }
         if let Some(sm) = self.smooth {
             s.smoothing = sm;
         }
@@ -230,8 +236,8 @@ impl TrackOpts {
     after_help = "Examples:\n  pdr track ../shared/data/ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz --map auto --plot traj.svg -o traj.csv\n  pdr track walk.csv --map floor.toml --start 12.5,3.0 --seed 7\n  pdr track walk.csv --no-map -o shs.csv\n\n\
 Output: with a map t,x,y,heading,std_x,std_y (the particle filter's mean and spread), without \
 one t,x,y,heading; heading in degrees clockwise from the map's north; one row at the start and \
-one per step, t on the recording's clock (ILC: unix ms / 1000). Values in --pf-settings \
-override --particles and --seed."
+one per step, t on the recording's clock (ILC: unix ms / 1000). --particles, --seed and \
+--smooth win over the same keys in --pf-settings."
 )]
 pub struct Args {
     /// The recording.
@@ -499,9 +505,9 @@ pub fn eval(a: EvalArgs) -> u8 {
             let rec = pdr::io::read(p, a.format.0)?;
             let wps = rec.truth.waypoints.clone().unwrap_or_default();
             if wps.len() < 2 {
-                return Err(pdr::Error::invalid(
+                return Err(pdr::Error::no_truth(
                     p,
-                    "needs at least two waypoints to evaluate",
+                    "has fewer than two waypoints or positions to evaluate against",
                 ));
             }
             let (start, shs_start, t0) = a.opts.start(&rec)?;
@@ -688,6 +694,7 @@ pub fn eval(a: EvalArgs) -> u8 {
             "recoveries": recoveries,
             "wall_passes": wall_passes,
             "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
