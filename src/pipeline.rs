@@ -301,7 +301,7 @@ pub fn first_waypoint(rec: &Recording) -> Result<([f64; 2], f64)> {
         .ok_or_else(|| {
             Error::invalid(
                 &rec.source,
-                "has no waypoints: give the start with --start x,y",
+                "has no waypoints or positions to start from; give the start as x,y",
             )
         })
 }
@@ -348,7 +348,7 @@ pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::Pa
             .ok_or_else(|| {
                 Error::invalid(
                     &rec.source,
-                    "--map auto needs an ILC trace inside <floor>/path_data_files/ next to floor_info.json; give --map SPEC",
+                    "the floor plan is found automatically only for an ILC trace inside <floor>/path_data_files/ next to floor_info.json (or a simulated walk); name the map spec instead",
                 )
             })?;
         return Ok(if vector {
@@ -363,6 +363,23 @@ pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::Pa
 /// The map for a recording (see [`map_path`]).
 pub fn map_for(rec: &Recording, spec: &std::path::Path) -> Result<crate::map::FloorMap> {
     crate::map::load(&map_path(rec, spec)?)
+}
+
+/// A warning when the recording says it was made on another floor than the map's (an ILC
+/// trace names its floor; an ILC floor folder is named after its floor), e.g. a B1 walk
+/// tracked on the F1 plan. `None` when they agree or either does not say.
+pub fn floor_mismatch(rec: &Recording, map: &crate::map::FloorMap) -> Option<String> {
+    let floor = rec.meta.extra.get("floor")?;
+    let is_floor_folder = map.source.join("floor_info.json").is_file();
+    if !is_floor_folder || map.name.is_empty() || map.name.eq_ignore_ascii_case(floor) {
+        return None;
+    }
+    Some(format!(
+        "{}: the recording says it was made on floor {floor}, but the map is floor {} ({}); the track is likely wrong",
+        rec.source.display(),
+        map.name,
+        map.source.display()
+    ))
 }
 
 /// Maps loaded once per path and shared between threads (a batch of traces on a few floors).

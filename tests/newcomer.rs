@@ -353,3 +353,93 @@ fn a_batch_skips_recordings_without_truth_and_says_so() {
     ]);
     assert_eq!(r.code, 2);
 }
+
+#[test]
+fn motion_capture_positions_are_waypoints() {
+    let rec = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let rec = rec.to_str().unwrap();
+    let v = common::info_json(std::path::Path::new(rec));
+    // 40 s of 60 Hz motion capture, one waypoint per second.
+    assert_eq!(v["ground_truth"]["waypoints"], 41);
+    let r = pdr(&[
+        "eval",
+        "track",
+        rec,
+        "--no-map",
+        "--declination",
+        "1.47",
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let shs = &v["pooled"]["shs"]["all"];
+    // Measured: mean 1.6 m over 40 positions (a texting walk in a 10 m room).
+    assert_eq!(shs["n"], 40);
+    assert!(common::f(&shs["mean"]) < 3.0, "{shs}");
+    let r = pdr(&["track", rec, "--no-map", "-o", "-"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+#[test]
+fn a_trace_on_another_floors_map_is_warned_about() {
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
+    let f4 = fixtures().join("ilc/site1/F4");
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--map",
+        f4.to_str().unwrap(),
+        "--start",
+        "100,100",
+        "-o",
+        "-",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("made on floor B1, but the map is floor F4"),
+        "{}",
+        r.stderr
+    );
+    let r = pdr(&["track", rec.to_str().unwrap(), "--map", "auto", "-o", "-"]);
+    assert!(!r.stderr.contains("warning"), "{}", r.stderr);
+}
+
+#[test]
+fn library_errors_are_sentences() {
+    let rec = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let r = pdr(&[
+        "attitude",
+        rec.to_str().unwrap(),
+        "--lat",
+        "45.2",
+        "--lon",
+        "5.7",
+        "--date",
+        "2035-01-01",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("date outside of model validity range (2020-01-01 to 2029-12-31)"),
+        "{}",
+        r.stderr
+    );
+    assert!(!r.stderr.contains("{"), "debug output: {}", r.stderr);
+    let r = pdr(&[
+        "attitude",
+        rec.to_str().unwrap(),
+        "--lat",
+        "45",
+        "--lon",
+        "5",
+        "--date",
+        "May 5",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("YYYY-MM-DD") && !r.stderr.contains("--date"),
+        "{}",
+        r.stderr
+    );
+}

@@ -449,7 +449,7 @@ pub fn fit_ellipsoid(ys: &[Vector3<f64>], solver: EllipsoidSolver) -> Result<Ell
         EllipsoidSolver::Sdp => super::sdp::fit_ellipsoid_sdp(ys),
         #[cfg(not(feature = "sdp"))]
         EllipsoidSolver::Sdp => Err(Error::Usage(
-            "this pdr was built without the `sdp` feature; build it with `cargo build --release --features sdp` (needs libopenblas-dev and gfortran), or use --solver ls".into(),
+            "this pdr was built without the `sdp` feature; build it with `cargo build --release --features sdp` (needs libopenblas-dev and gfortran), or use the least-squares solver (ls)".into(),
         )),
     }
 }

@@ -24,7 +24,11 @@ pub struct Wmm {
 
 /// `date` as `YYYY-MM-DD`.
 pub fn wmm(lat_deg: f64, lon_deg: f64, altitude_m: f64, date: &str) -> Result<Wmm> {
-    let bad = || Error::Usage(format!("--date wants YYYY-MM-DD, got '{date}'"));
+    let bad = || {
+        Error::Usage(format!(
+            "a date is written YYYY-MM-DD (e.g. 2024-05-31); got '{date}'"
+        ))
+    };
     let mut parts = date.trim().splitn(3, '-');
     let y: i32 = parts.next().and_then(|s| s.parse().ok()).ok_or_else(bad)?;
     let m: u8 = parts.next().and_then(|s| s.parse().ok()).ok_or_else(bad)?;
@@ -39,7 +43,7 @@ pub fn wmm(lat_deg: f64, lon_deg: f64, altitude_m: f64, date: &str) -> Result<Wm
     )
     .map_err(|e| {
         Error::Usage(format!(
-            "world magnetic model: {e:?} (it covers 2020–2029, latitude ±90°, longitude ±180°)"
+            "the World Magnetic Model cannot give the declination there and then: {e}"
         ))
     })?;
     Ok(Wmm {

@@ -57,7 +57,7 @@ pub fn fit_ellipsoid_sdp(ys: &[Vector3<f64>]) -> Result<Ellipsoid> {
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| Error::Usage(format!("SDP solver: {e:?}")))?;
+        .map_err(|e| Error::Usage(format!("the SDP solver could not be set up ({e:?})")))?;
     solver.solve();
     if !matches!(
         solver.solution.status,

@@ -92,7 +92,7 @@ pub fn detect(
                 .map(|g| g.rows().map(|(t, v)| (t - o, [v[0], v[1], v[2]])).collect())
         }
         (Wrist::Watch, None) => {
-            notes.push("no watch in this recording: door openings cannot be detected (use --wrist phone if the phone is in the hand that opens doors)".into());
+            notes.push("no watch in this recording: door openings cannot be detected (unless the phone is taken as the wrist, when it is in the hand that opens doors)".into());
             None
         }
     };

@@ -43,7 +43,7 @@ pub fn detect(path: &Path) -> Result<Format> {
         return Err(Error::invalid(
             path,
             "cannot tell the format of this folder (expected an oxford folder with accelerometer.csv, \
-             a senslogs folder with accelerometer.txt, or a pdr folder with phone.csv); name it with --format",
+             a senslogs folder with accelerometer.txt, or a pdr folder with phone.csv); name the format",
         ));
     }
     let fname = path
@@ -136,6 +136,6 @@ pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
     }
     Err(Error::invalid(
         path,
-        "cannot tell the format from the content; name it with --format (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox, sensorlogger)",
+        "cannot tell the format from the content; name the format (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox, sensorlogger)",
     ))
 }

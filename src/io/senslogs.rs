@@ -95,7 +95,18 @@ pub fn read(path: &Path) -> Result<Recording> {
         rec.meta.extra.insert("mocap_time_offset_s".into(), v);
     }
     if let Some(p) = text::find_in(dir, "groundtruth.csv") {
-        rec.truth.orientation = Some(read_groundtruth(&p)?);
+        let gt = read_groundtruth(&p)?;
+        // The motion-capture positions (ENU room frame, metres) are the track's truth: as
+        // waypoints, one per second, so tracks start at and are scored against them.
+        let wps = positions_as_waypoints(&gt, 1.0);
+        if wps.len() >= 2 {
+            rec.notes.push(format!(
+                "waypoints: {} motion-capture positions, one per second (ENU room frame, m)",
+                wps.len()
+            ));
+            rec.truth.waypoints = Some(wps);
+        }
+        rec.truth.orientation = Some(gt);
     }
     // The folder name of the attitude benchmark says the motion.
     let lname = rec.name.to_lowercase();
@@ -180,6 +191,23 @@ fn read_sensor(path: &Path, kind: SensorKind, need: usize) -> Result<Stream> {
 }
 
 /// Reference orientation: header names pick the columns.
+/// The first reference position in each `every_s` interval, as waypoints (x east, y north).
+pub fn positions_as_waypoints(gt: &[PoseSample], every_s: f64) -> Vec<crate::recording::Waypoint> {
+    let mut out: Vec<crate::recording::Waypoint> = Vec::new();
+    for s in gt {
+        let Some([x, y, _]) = s.position else {
+            continue;
+        };
+        if !(x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        if out.last().is_none_or(|w| s.t >= w.t + every_s) {
+            out.push(crate::recording::Waypoint { t: s.t, x, y });
+        }
+    }
+    out
+}
+
 pub fn read_groundtruth(path: &Path) -> Result<Vec<PoseSample>> {
     let data = text::load(path)?;
     let mut it = text::lines(&data);

@@ -152,7 +152,7 @@ pub fn parse(path: &Path, data: &[u8], name: &str) -> Result<(Device, Vec<String
                 "magnetometerZ(µT)",
             ],
             1.0,
-            "magnetometer: the raw field, µT (uncalibrated: pdr calibrate --sensor mag helps)",
+            "magnetometer: the raw field, µT (uncalibrated: a magnetometer calibration helps)",
         );
     }
     let frame = find("motionAttitudeReferenceFrame(txt)");

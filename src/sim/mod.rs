@@ -169,7 +169,7 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
         .collect();
     if doors.is_empty() {
         return Err(Error::Usage(
-            "the map has no doors to walk through: give --route x,y;x,y;... or a map with door landmarks".into(),
+            "the map has no doors to walk through: give a route (points x,y) or a map with door landmarks".into(),
         ));
     }
     let duration = s.minutes * 60.0;

@@ -48,6 +48,9 @@ fn go(a: Args) -> pdr::Result<()> {
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let map = pipeline::map_for(&rec, &spec)?;
+    if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
+        eprintln!("warning: {w}");
+    }
     let pf = a.opts.pf(pdr::filter::Smoothing::All)?;
     let (run, events) = a.opts.run_filter(
         &rec,

@@ -285,6 +285,9 @@ fn go(a: Args) -> pdr::Result<()> {
             .collect(),
         Some(spec) => {
             let map = pipeline::map_for(&rec, spec)?;
+            if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
+                eprintln!("warning: {w}");
+            }
             geo = map.geo;
             let pf = a.opts.pf(pdr::filter::Smoothing::Off)?;
             let (run, events) = a.opts.run_filter(
@@ -518,6 +521,9 @@ pub fn eval(a: EvalArgs) -> u8 {
             let (mut offset_deg, mut scale, mut mean_particles) = (None, None, None);
             if let (Some(spec), Some(pf)) = (&a.opts.map, &pf) {
                 let map = maps.get(&rec, spec)?;
+                if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
+                    eprintln!("warning: {w}");
+                }
                 let (run, _) = a.opts.run_filter(
                     &rec,
                     &sh,
@@ -708,14 +714,20 @@ pub fn eval(a: EvalArgs) -> u8 {
             captions[..methods].join("; ")
         );
         // One row per recording: n and each method's mean.
-        print!("{:<28} {:<6} {:>4}", "recording", "floor", "n");
+        let w = rows
+            .iter()
+            .map(|r| r.name.chars().count())
+            .max()
+            .unwrap_or(9)
+            .max(9);
+        print!("{:<w$} {:<6} {:>4}", "recording", "floor", "n");
         for (_, name) in METHODS.iter().take(methods) {
             print!(" {:>11}", format!("{name} mean"));
         }
         println!();
         for r in &rows {
             print!(
-                "{:<28} {:<6} {:>4}",
+                "{:<w$} {:<6} {:>4}",
                 r.name,
                 r.floor.as_deref().unwrap_or("-"),
                 r.errors.first().map_or(0, |e| e.len())
