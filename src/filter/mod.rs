@@ -9,4 +9,4 @@ pub mod start;
 pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings, Start};
 pub use shs::{TrackPoint, dead_reckon};
 pub use smoother::Smoothing;
-pub use start::{ResolvedStart, StartSpec, check_start};
+pub use start::{ResolvedStart, StartSpec, check_on_map, check_start};

@@ -192,7 +192,7 @@ impl ParticleFilter {
     ) -> Result<Self> {
         let centre = match start {
             Start::Point(c) | Start::Pose(c, _) => {
-                super::check_start(*c, settings.start_radius_m, grid)?;
+                super::check_on_map(*c, grid)?;
                 *c
             }
             Start::Anywhere => {

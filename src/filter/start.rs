@@ -110,9 +110,8 @@ impl StartSpec {
     }
 }
 
-/// Checks that a start point lies on the map with a free cell within `radius_m`, so that
-/// particles can be placed there.
-pub fn check_start(p: [f64; 2], radius_m: f64, grid: &Grid) -> Result<()> {
+/// Checks that a start point is finite and on the map at all.
+pub fn check_on_map(p: [f64; 2], grid: &Grid) -> Result<()> {
     let (w, h) = grid.size_m();
     let o = grid.origin;
     if !(p[0].is_finite() && p[1].is_finite()) {
@@ -132,6 +131,15 @@ pub fn check_start(p: [f64; 2], radius_m: f64, grid: &Grid) -> Result<()> {
             o[1] + h
         )));
     }
+    Ok(())
+}
+
+/// Checks that a start point a user gives lies on the map with a free cell within
+/// `radius_m`, so that particles can be placed there. (A surveyed first waypoint is not
+/// held to this: surveyors step into booths the plan draws as obstacles, and the filter
+/// then seeds in the obstacle and lets the cloud walk out.)
+pub fn check_start(p: [f64; 2], radius_m: f64, grid: &Grid) -> Result<()> {
+    check_on_map(p, grid)?;
     // Free cells of the disc, scanned on the grid (a few hundred cells).
     let r = radius_m.max(grid.cell_x.max(grid.cell_y));
     let (steps_x, steps_y) = (

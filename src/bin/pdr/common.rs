@@ -108,6 +108,29 @@ where
     })
 }
 
+/// Prints an error on stderr, with the command-line flag that helps where the library's
+/// sentence names a choice the user can make (the library does not know the flags).
+pub fn print_error(e: &Error) {
+    eprintln!("{e}");
+    let msg = e.to_string();
+    for (says, hint) in [
+        (
+            "name the format",
+            "give the format with --format NAME (see pdr --help)",
+        ),
+        ("give the start as x,y", "give the start with --start x,y"),
+        ("name the map spec instead", "give the map with --map SPEC"),
+        (
+            "taken as the wrist",
+            "--wrist phone takes the phone as the wrist",
+        ),
+    ] {
+        if msg.contains(says) {
+            eprintln!("hint: {hint}");
+        }
+    }
+}
+
 /// Prints a failure list at the end of a batch and returns the exit code. Recordings that
 /// lack the ground truth the evaluation needs are skipped (said on stderr), not failures,
 /// unless every recording was: a folder of mixed recordings evaluates what it can.
@@ -116,7 +139,7 @@ pub fn batch_code(failures: &[(PathBuf, Error)], total: usize) -> u8 {
         .iter()
         .partition(|(_, e)| matches!(e, Error::NoTruth { .. }));
     for (_, e) in &failed {
-        eprintln!("{e}");
+        print_error(e);
     }
     if !skipped.is_empty() && skipped.len() < total {
         eprintln!(
@@ -161,7 +184,7 @@ pub fn finish(r: Result<(), Error>) -> u8 {
     match r {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("{e}");
+            print_error(&e);
             e.exit_code() as u8
         }
     }

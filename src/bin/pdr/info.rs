@@ -28,7 +28,7 @@ pub fn run(a: Args) -> u8 {
         match pdr::io::read(p, a.format.0) {
             Ok(rec) => summaries.push(RecordingSummary::of(&rec)),
             Err(e) => {
-                eprintln!("{e}");
+                crate::common::print_error(&e);
                 failed += 1;
             }
         }

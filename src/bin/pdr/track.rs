@@ -197,6 +197,10 @@ impl TrackOpts {
         pf: &pdr::filter::PfSettings,
         snapshot: usize,
     ) -> pdr::Result<(pipeline::FilterRun, Vec<pdr::events::Event>)> {
+        // A start the user gives must be walkable; a surveyed first waypoint need not be.
+        if let pdr::filter::StartSpec::Point(p) | pdr::filter::StartSpec::Pose(p, _) = self.start {
+            pdr::filter::check_start(p, pf.start_radius_m, &map.grid)?;
+        }
         let landmarks: Vec<_> = map.landmarks.iter().chain(extra).cloned().collect();
         let events = self.events_for(rec, file_events, sh)?;
         let run = sh.filter(&pipeline::FilterInput {
