@@ -30,10 +30,23 @@ fn report_is_one_self_contained_page() {
         "Step detection",
         "Attitude",
         "pdr 0.",
-        "filter settings",
+        "<h3>Settings</h3>",
+        "<code>heading_sd_deg</code>",
     ] {
         assert!(html.contains(needle), "missing {needle}");
     }
+    // The view is cropped to the map (B1: 320 m × 232 m; SVG y is −y), however far the
+    // step-and-heading path drifts.
+    let a = html.find("id=\"floor\" viewBox=\"").unwrap() + 21;
+    let vb: Vec<f64> = html[a..]
+        .split('"')
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(vb[0] >= 0.0 && vb[0] + vb[2] <= 320.1, "{vb:?}");
+    assert!(vb[1] >= -231.8 && vb[1] + vb[3] <= 0.0, "{vb:?}");
     // Nothing to fetch: the only URL is the SVG namespace.
     let urls = html.matches("http").count();
     let ns = html.matches("http://www.w3.org/2000/svg").count();
@@ -80,8 +93,47 @@ fn report_is_one_self_contained_page() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--window"), "{}", r.stderr);
-    // A report needs a map.
+    // A report needs a map or --no-map.
     let r = pdr(&["report", rec.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("--map"), "{}", r.stderr);
+}
+
+/// Without a map: the step-and-heading path on a metric grid, the errors at the
+/// motion-capture positions, and the attitude error against the reference; one time base.
+#[test]
+fn report_without_a_map() {
+    let att = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.html");
+    let r = pdr(&[
+        "report",
+        att.to_str().unwrap(),
+        "--no-map",
+        "--declination",
+        "1.47",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    for needle in [
+        "Trajectory (no map",
+        " m</text>",
+        "Errors at the waypoints",
+        "Attitude error against the reference",
+        "heading (clockwise from north)",
+        "seconds since the recording",
+    ] {
+        assert!(html.contains(needle), "missing {needle}");
+    }
+    assert!(
+        !html.contains("data:image/png"),
+        "no floor plan without a map"
+    );
+    assert!(!html.contains("particle filter</th>"));
+    // The slider's times count from the first sample (not the file's clock).
+    let a = html.find("\"track\":[[").unwrap() + 10;
+    let t: f64 = html[a..].split(',').next().unwrap().parse().unwrap();
+    assert!((0.0..5.0).contains(&t), "first slider time {t}");
 }

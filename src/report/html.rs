@@ -25,8 +25,13 @@ pub struct ReportInput<'a> {
     pub title: String,
     /// Key–value lines for the header (recording, format, version, command, settings).
     pub header: Vec<(String, String)>,
-    pub map: &'a FloorMap,
-    /// (t, x, y) per step.
+    /// Settings shown as a table of key and value.
+    pub settings: Vec<(String, String)>,
+    /// The floor plan; without one the trajectory is drawn on a blank metric grid.
+    pub map: Option<&'a FloorMap>,
+    /// The recording's first sample (its clock): every time on the page counts from here.
+    pub t0: f64,
+    /// (t, x, y) per step of the particle filter (empty without a map).
     pub filter: Vec<(f64, f64, f64)>,
     pub smoothed: Option<Vec<(f64, f64, f64)>>,
     pub shs: Vec<(f64, f64, f64)>,
@@ -39,7 +44,7 @@ pub struct ReportInput<'a> {
     pub step_stages: String,
     /// The window, s since the first sample.
     pub step_window_s: (f64, f64),
-    /// Attitude over time: yaw, pitch, roll in degrees.
+    /// Attitude over time: heading (clockwise from north), pitch, roll in degrees.
     pub attitude: Vec<Series>,
     /// When the recording has a reference orientation: pdr's angle and heading errors over
     /// time (degrees) and their summary line.
@@ -112,18 +117,19 @@ pub fn line_chart(
         w - ml - mr,
         h - mt - mb
     );
-    for k in 0..=4 {
-        let (fx, fy) = (
-            x0 + (x1 - x0) * k as f64 / 4.0,
-            y0 + (y1 - y0) * k as f64 / 4.0,
-        );
+    for fx in nice_ticks(x0, x1, 6) {
         let _ = write!(
             s,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"middle\">{}</text>\
-             <text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"end\">{}</text>",
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"middle\">{}</text>",
             sx(fx),
             h - mb + 14.0,
             format_num(fx),
+        );
+    }
+    for fy in nice_ticks(y0, y1, 5) {
+        let _ = write!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"end\">{}</text>",
             ml - 4.0,
             sy(fy) + 4.0,
             format_num(fy)
@@ -174,12 +180,28 @@ pub fn line_chart(
     s
 }
 
-fn format_num(v: f64) -> String {
-    if v.abs() >= 100.0 {
-        format!("{v:.0}")
-    } else {
-        format!("{v:.2}")
+/// Tick values at round numbers (1, 2 or 5 × 10^k apart) covering `lo..=hi`, about `n`.
+pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        return vec![lo];
     }
+    let raw = (hi - lo) / n.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+fn format_num(v: f64) -> String {
+    // Round tick values print without trailing zeros: 0.5, 2, 150.
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
 }
 
 /// Writes the report.
@@ -190,27 +212,54 @@ pub fn write_html(path: &Path, r: &ReportInput) -> Result<()> {
 
 /// The report as one HTML string.
 pub fn render(r: &ReportInput) -> Result<String> {
-    let map = r.map;
-    let (gw, gh) = map.grid.size_m();
-    let (ox, oy) = (map.grid.origin[0], map.grid.origin[1]);
-    // The view: the walk's bounding box plus 5 m.
-    let all = r
+    // The view: the walk's bounding box plus 5 m. With a map, the filter and the waypoints
+    // set it, cropped to the map: a drifting step-and-heading path must not shrink the
+    // plan into a corner. Without one, every trajectory.
+    let on_map: Vec<(f64, f64)> = r
         .filter
         .iter()
-        .chain(&r.shs)
         .map(|p| (p.1, p.2))
-        .chain(r.waypoints.iter().map(|w| (w.x, w.y)));
+        .chain(r.waypoints.iter().map(|w| (w.x, w.y)))
+        .chain(
+            r.shs
+                .iter()
+                .filter(|_| r.map.is_none() || r.filter.is_empty())
+                .map(|p| (p.1, p.2)),
+        )
+        .collect();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for (x, y) in all {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+    for &(x, y) in &on_map {
+        if x.is_finite() && y.is_finite() {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
     }
     if x0 > x1 {
-        (x0, x1, y0, y1) = (ox, ox + gw, oy, oy + gh);
+        (x0, x1, y0, y1) = (0.0, 10.0, 0.0, 10.0);
+        if let Some(m) = r.map {
+            let (gw, gh) = m.grid.size_m();
+            (x0, x1, y0, y1) = (
+                m.grid.origin[0],
+                m.grid.origin[0] + gw,
+                m.grid.origin[1],
+                m.grid.origin[1] + gh,
+            );
+        }
     }
-    let (vx0, vx1, vy0, vy1) = (x0 - 5.0, x1 + 5.0, y0 - 5.0, y1 + 5.0);
+    let (mut vx0, mut vx1, mut vy0, mut vy1) = (x0 - 5.0, x1 + 5.0, y0 - 5.0, y1 + 5.0);
+    if let Some(m) = r.map {
+        let (gw, gh) = m.grid.size_m();
+        let (ox, oy) = (m.grid.origin[0], m.grid.origin[1]);
+        vx0 = vx0.max(ox);
+        vx1 = vx1.min(ox + gw);
+        vy0 = vy0.max(oy);
+        vy1 = vy1.min(oy + gh);
+        if vx1 - vx0 < 1.0 || vy1 - vy0 < 1.0 {
+            (vx0, vx1, vy0, vy1) = (ox, ox + gw, oy, oy + gh);
+        }
+    }
     // SVG y grows down: map y ↦ −y.
     let view = format!("{vx0:.2} {:.2} {:.2} {:.2}", -vy1, vx1 - vx0, vy1 - vy0);
     let line = |pts: &[(f64, f64, f64)], colour: &str, width: f64, dash: &str| {
@@ -223,26 +272,69 @@ pub fn render(r: &ReportInput) -> Result<String> {
         )
     };
     let mut svg = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"floor\" viewBox=\"{view}\" width=\"900\" height=\"{:.0}\">\
-         <image href=\"{}\" x=\"{ox:.3}\" y=\"{:.3}\" width=\"{gw:.3}\" height=\"{gh:.3}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\"/>",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"floor\" viewBox=\"{view}\" width=\"900\" height=\"{:.0}\">",
         (900.0 * (vy1 - vy0) / (vx1 - vx0)).clamp(200.0, 1400.0),
-        floor_png(map)?,
-        -(oy + gh)
     );
+    match r.map {
+        Some(m) => {
+            let (gw, gh) = m.grid.size_m();
+            let (ox, oy) = (m.grid.origin[0], m.grid.origin[1]);
+            let _ = write!(
+                svg,
+                "<image href=\"{}\" x=\"{ox:.3}\" y=\"{:.3}\" width=\"{gw:.3}\" height=\"{gh:.3}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\"/>",
+                floor_png(m)?,
+                -(oy + gh)
+            );
+        }
+        None => {
+            // A blank metric grid, lines at round metres, labelled.
+            let _ = write!(
+                svg,
+                "<rect x=\"{vx0:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#fff\"/>",
+                -vy1,
+                vx1 - vx0,
+                vy1 - vy0
+            );
+            let fs = (vx1 - vx0) / 70.0;
+            for x in nice_ticks(vx0, vx1, 8) {
+                let _ = write!(
+                    svg,
+                    "<line x1=\"{x:.2}\" x2=\"{x:.2}\" y1=\"{:.2}\" y2=\"{:.2}\" stroke=\"#ddd\" vector-effect=\"non-scaling-stroke\"/>\
+                     <text x=\"{x:.2}\" y=\"{:.2}\" font-size=\"{fs:.2}\" fill=\"#888\">{} m</text>",
+                    -vy1,
+                    -vy0,
+                    -vy0 - fs * 0.3,
+                    format_num(x)
+                );
+            }
+            for y in nice_ticks(vy0, vy1, 8) {
+                let _ = write!(
+                    svg,
+                    "<line x1=\"{vx0:.2}\" x2=\"{vx1:.2}\" y1=\"{:.2}\" y2=\"{:.2}\" stroke=\"#ddd\" vector-effect=\"non-scaling-stroke\"/>\
+                     <text x=\"{:.2}\" y=\"{:.2}\" font-size=\"{fs:.2}\" fill=\"#888\">{} m</text>",
+                    -y,
+                    -y,
+                    vx0 + fs * 0.3,
+                    -y - fs * 0.3,
+                    format_num(y)
+                );
+            }
+        }
+    }
     svg.push_str(&line(&r.shs, "#888", 1.5, "4 3"));
     if let Some(s) = &r.smoothed {
         svg.push_str(&line(s, "#2ca02c", 1.5, ""));
     }
     svg.push_str(&line(&r.filter, "#1f77b4", 2.0, ""));
-    let rad = ((vx1 - vx0) / 250.0).max(0.15);
+    let rad = ((vx1 - vx0) / 250.0).max(0.03);
     for w in r.waypoints {
         let _ = write!(
             svg,
-            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#d62728\"><title>waypoint t = {:.2} s</title></circle>",
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"#d62728\"><title>waypoint at {:.1} s</title></circle>",
             w.x,
             -w.y,
             rad * 1.5,
-            w.t
+            w.t - r.t0
         );
     }
     for (t, k, x, y) in &r.events {
@@ -254,7 +346,7 @@ pub fn render(r: &ReportInput) -> Result<String> {
             rad * 4.0,
             rad * 4.0,
             esc(k),
-            t
+            t - r.t0
         );
     }
     let _ = write!(
@@ -278,19 +370,29 @@ pub fn render(r: &ReportInput) -> Result<String> {
                 .collect()
         })
         .collect();
-    let track: Vec<[f64; 3]> = r
-        .filter
+    // The slider walks the filter's steps, or the step-and-heading path without a map.
+    let slider_track = if r.filter.is_empty() {
+        &r.shs
+    } else {
+        &r.filter
+    };
+    let track: Vec<[f64; 3]> = slider_track
         .iter()
         .skip(1)
         .map(|p| {
             [
-                (p.0 * 1000.0).round() / 1000.0,
+                ((p.0 - r.t0) * 1000.0).round() / 1000.0,
                 (p.1 * 100.0).round() / 100.0,
                 (p.2 * 100.0).round() / 100.0,
             ]
         })
         .collect();
-    let data = serde_json::json!({ "snapshots": snaps, "track": track, "dot": rad });
+    let data = serde_json::json!({
+        "snapshots": snaps,
+        "track": track,
+        "dot": rad,
+        "cloud": !r.snapshots.is_empty(),
+    });
     let mut html = String::new();
     let _ = write!(
         html,
@@ -310,11 +412,30 @@ pub fn render(r: &ReportInput) -> Result<String> {
             esc(v)
         );
     }
-    html.push_str("</table><h2>Trajectory on the floor plan</h2><p class=\"legend\">\
+    html.push_str("</table>");
+    if !r.settings.is_empty() {
+        html.push_str("<h3>Settings</h3><table><tr><th style=\"text-align:left\">setting</th><th style=\"text-align:left\">value</th></tr>");
+        for (k, v) in &r.settings {
+            let _ = write!(
+                html,
+                "<tr><td style=\"text-align:left\"><code>{}</code></td><td style=\"text-align:left\">{}</td></tr>",
+                esc(k),
+                esc(v)
+            );
+        }
+        html.push_str("</table>");
+    }
+    if r.map.is_some() {
+        html.push_str("<h2>Trajectory on the floor plan</h2><p class=\"legend\">\
         <span style=\"color:#1f77b4\">━ particle filter</span><span style=\"color:#2ca02c\">━ smoothed</span>\
         <span style=\"color:#888\">┅ step-and-heading (no map)</span><span style=\"color:#d62728\">● waypoints</span>\
         <span style=\"color:#ff7f0e\">■ events</span><span style=\"color:#9467bd\">● particles at the step</span></p>");
-    let n = r.snapshots.len().max(1);
+    } else {
+        html.push_str("<h2>Trajectory (no map: step-and-heading, metres)</h2><p class=\"legend\">\
+        <span style=\"color:#888\">┅ step-and-heading</span><span style=\"color:#d62728\">● waypoints</span>\
+        <span style=\"color:#ff7f0e\">■ events</span></p>");
+    }
+    let n = track.len().max(1);
     let _ = write!(
         html,
         "<p><input type=\"range\" id=\"step\" min=\"0\" max=\"{}\" value=\"0\" style=\"width:600px\"> <span id=\"info\"></span></p>{svg}",
@@ -328,11 +449,11 @@ pub fn render(r: &ReportInput) -> Result<String> {
                 "<tr><th>{}</th><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td><td>{:.2}</td></tr>",
                 esc(k),
                 s.n,
-                s.mean,
-                s.median,
-                s.p75,
-                s.p90,
-                s.max
+                crate::eval::Num(s.mean),
+                crate::eval::Num(s.median),
+                crate::eval::Num(s.p75),
+                crate::eval::Num(s.p90),
+                crate::eval::Num(s.max)
             );
         }
         html.push_str("</table>");
@@ -435,7 +556,7 @@ const SCRIPT: &str = r#"
     if (p) {
       now.setAttribute('cx', p[1]);
       now.setAttribute('cy', -p[2]);
-      info.textContent = 'step ' + (i + 1) + ' of ' + data.track.length + ', t = ' + p[0].toFixed(2) + ' s, ' + s.length + ' particles shown';
+      info.textContent = 'step ' + (i + 1) + ' of ' + data.track.length + ', ' + p[0].toFixed(1) + ' s since the first sample' + (data.cloud ? ', ' + s.length + ' particles shown' : '');
     }
     return s.length;
   }
@@ -446,7 +567,26 @@ const SCRIPT: &str = r#"
     slider.value = mid;
     slider.dispatchEvent(new Event('input'));
     var shown = cloud.childNodes.length;
-    document.title = (shown > 0 && data.track.length > 1 ? 'selftest ok ' : 'selftest failed ') + shown + ' particles at step ' + mid;
+    var ok = data.track.length > 1 && (shown > 0 || !data.cloud);
+    document.title = (ok ? 'selftest ok ' : 'selftest failed ') + shown + ' particles at step ' + mid;
   }
 })();
 "#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_fall_on_round_numbers() {
+        assert_eq!(nice_ticks(0.3, 9.7, 5), vec![2.0, 4.0, 6.0, 8.0]);
+        assert_eq!(nice_ticks(-13.0, 117.0, 6), vec![0.0, 50.0, 100.0]);
+        assert_eq!(
+            nice_ticks(1574571773.2, 1574571815.0, 5).first(),
+            Some(&1574571780.0)
+        );
+        assert_eq!(format_num(0.5), "0.5");
+        assert_eq!(format_num(150.0), "150");
+        assert_eq!(format_num(-0.0), "0");
+    }
+}

@@ -36,34 +36,42 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
-    let Some(spec) = a.opts.map.clone() else {
-        return Err(pdr::Error::Usage(
-            "a report needs the floor plan: give --map SPEC (or --map auto)".into(),
-        ));
-    };
+    crate::common::check_ext(Some(&a.output), &["html", "htm"])?;
     let o = a.opts.options()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let (start, shs_start, t0) = a.opts.start(&rec)?;
     let (file_events, extra) = a.opts.events()?;
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
-    let map = pipeline::map_for(&rec, &spec)?;
-    if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
-        eprintln!("warning: {w}");
-    }
+    let map = match &a.opts.map {
+        Some(spec) => {
+            let map = pipeline::map_for(&rec, spec)?;
+            if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
+                eprintln!("warning: {w}");
+            }
+            Some(map)
+        }
+        None => None,
+    };
     let pf = a.opts.pf(pdr::filter::Smoothing::All)?;
-    let (run, events) = a.opts.run_filter(
-        &rec,
-        &sh,
-        &map,
-        (start, t0),
-        (&extra, &file_events),
-        &pf,
-        150,
-    )?;
+    let (run, events) = match &map {
+        Some(map) => {
+            let (run, events) = a.opts.run_filter(
+                &rec,
+                &sh,
+                map,
+                (start, t0),
+                (&extra, &file_events),
+                &pf,
+                150,
+            )?;
+            (Some(run), events)
+        }
+        None => (None, a.opts.events_for(&rec, &file_events, &sh)?),
+    };
     let tri = |v: &[pipeline::FilterPoint]| v.iter().map(|p| (p.t, p.x, p.y)).collect::<Vec<_>>();
-    let filter = tri(&run.track);
-    let smoothed = run.smoothed.as_deref().map(tri);
+    let filter = run.as_ref().map(|r| tri(&r.track)).unwrap_or_default();
+    let smoothed = run.as_ref().and_then(|r| r.smoothed.as_deref().map(tri));
     let shs3: Vec<_> = shs.iter().map(|p| (p.t, p.x, p.y)).collect();
     let wps = rec.truth.waypoints.clone().unwrap_or_default();
     let (mut tables, mut cdf) = (Vec::new(), Vec::new());
@@ -80,24 +88,28 @@ fn go(a: Args) -> pdr::Result<()> {
             cdf.push(x.1);
         };
         add(score("step-and-heading", shs.clone()));
-        add(score(
-            "particle filter",
-            run.track.iter().map(|p| p.track_point()).collect(),
-        ));
-        if let Some(s) = &run.smoothed {
+        if let Some(run) = &run {
             add(score(
-                "smoothed",
-                s.iter().map(|p| p.track_point()).collect(),
+                "particle filter",
+                run.track.iter().map(|p| p.track_point()).collect(),
             ));
+            if let Some(s) = &run.smoothed {
+                add(score(
+                    "smoothed",
+                    s.iter().map(|p| p.track_point()).collect(),
+                ));
+            }
         }
     }
-    // Events at the filter's position when they happened.
+    // Events at the estimate's position when they happened (the filter's, else the SHS's).
+    let path: Vec<(f64, f64, f64)> = if filter.is_empty() {
+        shs.iter().map(|p| (p.t, p.x, p.y)).collect()
+    } else {
+        filter.clone()
+    };
     let at = |t: f64| {
-        let i = run
-            .track
-            .partition_point(|p| p.t < t)
-            .min(run.track.len() - 1);
-        (run.track[i].x, run.track[i].y)
+        let i = path.partition_point(|p| p.0 < t).min(path.len() - 1);
+        (path[i].1, path[i].2)
     };
     let ev: Vec<_> = events
         .iter()
@@ -168,8 +180,10 @@ fn go(a: Args) -> pdr::Result<()> {
     for (t, q) in sh.attitude_t.iter().zip(&sh.attitude_q).step_by(every) {
         let (r, p, y) = q.euler_angles();
         let t = t - ts;
-        let y = y.to_degrees();
-        // Break the line where the yaw wraps around ±180°.
+        // Heading as everywhere in pdr: degrees clockwise from north, 0..360 (the yaw is
+        // counter-clockwise from east).
+        let y = (90.0 - y.to_degrees()).rem_euclid(360.0);
+        // Break the line where the heading wraps around 0/360°.
         if yaw
             .last()
             .is_some_and(|&(_, last): &(f64, f64)| (y - last).abs() > 180.0)
@@ -182,7 +196,7 @@ fn go(a: Args) -> pdr::Result<()> {
     }
     let attitude = vec![
         (
-            "yaw (about up, from east)".to_string(),
+            "heading (clockwise from north)".to_string(),
             "#1f77b4".to_string(),
             yaw,
         ),
@@ -194,7 +208,14 @@ fn go(a: Args) -> pdr::Result<()> {
         ("format".into(), rec.format.to_string()),
         (
             "map".into(),
-            format!("{} ({})", map.name, map.source.display()),
+            match &map {
+                Some(m) => format!("{} ({})", m.name, m.source.display()),
+                None => "none (step-and-heading only)".into(),
+            },
+        ),
+        (
+            "time".into(),
+            format!("seconds since the recording's first sample, t = {ts:.3} s on its own clock"),
         ),
         (
             "pdr".into(),
@@ -204,11 +225,10 @@ fn go(a: Args) -> pdr::Result<()> {
             "command".into(),
             std::env::args().collect::<Vec<_>>().join(" "),
         ),
-        (
-            "filter settings".into(),
-            serde_json::to_string(&pf).expect("json"),
-        ),
-        (
+    ];
+    let mut header = header;
+    if let Some(run) = &run {
+        header.push((
             "filter".into(),
             format!(
                 "{} steps, {:.0} particles per step on average, {} wall passes, {} re-seeds, {} of {} events used",
@@ -219,18 +239,38 @@ fn go(a: Args) -> pdr::Result<()> {
                 run.events_used,
                 events.len()
             ),
-        ),
-    ];
+        ));
+    }
+    // The filter settings, one row each (only when a filter ran).
+    let settings: Vec<(String, String)> = match (&run, serde_json::to_value(&pf)) {
+        (Some(_), Ok(serde_json::Value::Object(m))) => m
+            .into_iter()
+            .map(|(k, v)| {
+                let v = match v {
+                    serde_json::Value::String(s) => s,
+                    serde_json::Value::Number(n) if n.is_f64() => {
+                        let x = n.as_f64().unwrap_or(f64::NAN);
+                        format!("{}", (x * 1e4).round() / 1e4)
+                    }
+                    v => v.to_string(),
+                };
+                (k, v)
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
     let input = pdr::report::html::ReportInput {
         title: format!("pdr report: {}", rec.name),
         header,
-        map: &map,
+        settings,
+        map: map.as_ref(),
+        t0: ts,
         filter,
         smoothed,
         shs: shs3,
         waypoints: &wps,
         events: ev,
-        snapshots: &run.snapshots,
+        snapshots: run.as_ref().map_or(&[][..], |r| &r.snapshots[..]),
         step_stages: stages,
         step_window_s: (w0, w1),
         attitude,
