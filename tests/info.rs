@@ -209,7 +209,7 @@ fn demo_runs_on_the_bundled_sample() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["ground_truth"]["waypoints"], 18);
-    assert_eq!(stream(&v, "accelerometer")["samples"], 3022);
+    assert_eq!(stream(&v, "accelerometer")["samples"], 4363);
     let r = pdr(&["demo", "--info"]);
     assert!(r.stdout.contains("18 waypoints"), "{}", r.stdout);
     // The tracking demo: errors at the 17 later waypoints and a plot.
@@ -227,10 +227,20 @@ fn demo_runs_on_the_bundled_sample() {
             .filter_map(|x| x.parse().ok())
             .collect()
     };
-    // Measured: filter mean 5.91 m, SHS 7.05 m.
+    // A typical site1 walk (F2): measured filter mean 2.26 m, SHS 6.78 m.
     let (pf, shs) = (line("particle filter"), line("step-and-heading"));
-    assert!(pf[0] < 10.0 && pf[0] <= shs[0] + 1.0, "{pf:?} vs {shs:?}");
-    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    assert!(pf[0] < 3.5 && pf[0] < 0.6 * shs[0], "{pf:?} vs {shs:?}");
+    // The plot tells its story: name and errors in the title, the true path, the ends.
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(plot.starts_with("<svg"));
+    for needle in [
+        "5dda5a8b9191710006b573da on ILC site1 F2: mean error particle filter 2.26 m",
+        "true path (waypoints in time order)",
+        "\nstart\n",
+        "\nend\n",
+    ] {
+        assert!(plot.contains(needle), "no '{needle}' in the demo plot");
+    }
 }
 
 #[test]

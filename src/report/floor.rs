@@ -15,6 +15,8 @@ pub struct Overlay<'a> {
     pub color: RGBColor,
     /// Draw as a line (else as dots).
     pub line: bool,
+    /// Dot radius in pixels (dots only).
+    pub size: u32,
 }
 
 pub fn plot_floor(path: &Path, map: &FloorMap, overlays: &[Overlay]) -> Result<()> {
@@ -25,6 +27,7 @@ pub fn plot_floor(path: &Path, map: &FloorMap, overlays: &[Overlay]) -> Result<(
         map,
         overlays,
         [g.origin[0], g.origin[1], g.origin[0] + w, g.origin[1] + h],
+        None,
     )
 }
 
@@ -34,6 +37,16 @@ pub fn plot_floor_zoomed(
     map: &FloorMap,
     overlays: &[Overlay],
     margin_m: f64,
+) -> Result<()> {
+    zoomed(path, map, overlays, margin_m, None)
+}
+
+fn zoomed(
+    path: &Path,
+    map: &FloorMap,
+    overlays: &[Overlay],
+    margin_m: f64,
+    caption: Option<&str>,
 ) -> Result<()> {
     let (mut x0, mut y0, mut x1, mut y1) = (
         f64::INFINITY,
@@ -50,15 +63,30 @@ pub fn plot_floor_zoomed(
     if !(x0.is_finite() && y0.is_finite() && x1.is_finite() && y1.is_finite()) {
         return plot_floor(path, map, overlays);
     }
-    draw(
-        path,
-        map,
-        overlays,
-        [x0 - margin_m, y0 - margin_m, x1 + margin_m, y1 + margin_m],
-    )
+    // Never beyond the plan itself.
+    let g = &map.grid;
+    let (w, h) = g.size_m();
+    let view = [
+        (x0 - margin_m).max(g.origin[0]),
+        (y0 - margin_m).max(g.origin[1]),
+        (x1 + margin_m).min(g.origin[0] + w),
+        (y1 + margin_m).min(g.origin[1] + h),
+    ];
+    let view = if view[2] - view[0] < 1.0 || view[3] - view[1] < 1.0 {
+        [g.origin[0], g.origin[1], g.origin[0] + w, g.origin[1] + h]
+    } else {
+        view
+    };
+    draw(path, map, overlays, view, caption)
 }
 
-fn draw(path: &Path, map: &FloorMap, overlays: &[Overlay], view: [f64; 4]) -> Result<()> {
+fn draw(
+    path: &Path,
+    map: &FloorMap,
+    overlays: &[Overlay],
+    view: [f64; 4],
+    caption: Option<&str>,
+) -> Result<()> {
     let fail =
         |e: &dyn std::fmt::Display| Error::invalid(path, format!("cannot draw the plot: {e}"));
     let g = &map.grid;
@@ -71,15 +99,17 @@ fn draw(path: &Path, map: &FloorMap, overlays: &[Overlay], view: [f64; 4]) -> Re
     let mut c = ChartBuilder::on(&root)
         .margin(12)
         .caption(
-            format!(
-                "{}: {:.1} m × {:.1} m, cells {:.2} × {:.2} m, {:.0} % free (white: walkable, blue: obstacle, grey: outside)",
-                map.name,
-                g.size_m().0,
-                g.size_m().1,
-                g.cell_x,
-                g.cell_y,
-                100.0 * g.free_fraction()
-            ),
+            caption.map(str::to_string).unwrap_or_else(|| {
+                format!(
+                    "{}: {:.1} m × {:.1} m, cells {:.2} × {:.2} m, {:.0} % free (white: walkable, blue: obstacle, grey: outside)",
+                    map.name,
+                    g.size_m().0,
+                    g.size_m().1,
+                    g.cell_x,
+                    g.cell_y,
+                    100.0 * g.free_fraction()
+                )
+            }),
             ("sans-serif", 18),
         )
         .x_label_area_size(35)
@@ -122,14 +152,15 @@ fn draw(path: &Path, map: &FloorMap, overlays: &[Overlay], view: [f64; 4]) -> Re
             .label(o.label)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
         } else {
+            let r = o.size.max(1);
             c.draw_series(
                 o.points
                     .iter()
-                    .map(|p| Circle::new((p[0], p[1]), 3, color.filled())),
+                    .map(|p| Circle::new((p[0], p[1]), r, color.filled())),
             )
             .map_err(|e| fail(&e))?
             .label(o.label)
-            .legend(move |(x, y)| Circle::new((x + 9, y), 3, color.filled()));
+            .legend(move |(x, y)| Circle::new((x + 9, y), r.min(6), color.filled()));
         }
     }
     if !overlays.is_empty() {
@@ -143,39 +174,97 @@ fn draw(path: &Path, map: &FloorMap, overlays: &[Overlay], view: [f64; 4]) -> Re
     Ok(())
 }
 
-/// The filter's and the step-and-heading trajectories with the ground-truth waypoints on the
-/// plan, cropped to the walk (`pdr track --plot`, `pdr demo`).
+/// The filter's and the step-and-heading trajectories with the ground truth on the plan,
+/// cropped to the walk (`pdr track --plot`, `pdr demo`): the true path as a line through
+/// the waypoints in time order, the start (green) and the end (black), and `title` above.
 pub fn plot_trajectories(
     path: &Path,
     map: &FloorMap,
     shs: &[crate::filter::TrackPoint],
     filter: &[crate::filter::TrackPoint],
     waypoints: &[crate::recording::Waypoint],
+    title: &str,
 ) -> Result<()> {
     let xy = |t: &[crate::filter::TrackPoint]| t.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let (shs, filter) = (xy(shs), xy(filter));
-    let wps: Vec<[f64; 2]> = waypoints.iter().map(|w| [w.x, w.y]).collect();
-    let mut ov = vec![
-        Overlay {
-            label: "step-and-heading (no map)",
-            points: &shs,
-            color: RGBColor(150, 150, 150),
-            line: true,
-        },
-        Overlay {
-            label: "particle filter",
-            points: &filter,
-            color: RGBColor(31, 119, 180),
-            line: true,
-        },
-    ];
+    let mut wps: Vec<(f64, [f64; 2])> = waypoints.iter().map(|w| (w.t, [w.x, w.y])).collect();
+    wps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let wps: Vec<[f64; 2]> = wps.into_iter().map(|w| w.1).collect();
+    // The walk's ends: the truth's when there is one, else the filter's.
+    let ends = if wps.len() >= 2 { &wps } else { &filter };
+    let start: Vec<[f64; 2]> = ends.first().copied().into_iter().collect();
+    let end: Vec<[f64; 2]> = ends.last().copied().into_iter().collect();
+    let mut ov = vec![Overlay {
+        label: "step-and-heading (no map)",
+        points: &shs,
+        color: RGBColor(150, 150, 150),
+        line: true,
+        size: 0,
+    }];
     if !wps.is_empty() {
         ov.push(Overlay {
-            label: "ground-truth waypoints",
+            label: "true path (waypoints in time order)",
+            points: &wps,
+            color: RGBColor(214, 39, 40),
+            line: true,
+            size: 0,
+        });
+        ov.push(Overlay {
+            label: "surveyed waypoints",
             points: &wps,
             color: RGBColor(214, 39, 40),
             line: false,
+            size: 4,
         });
     }
-    plot_floor_zoomed(path, map, &ov, 10.0)
+    ov.push(Overlay {
+        label: "particle filter",
+        points: &filter,
+        color: RGBColor(31, 119, 180),
+        line: true,
+        size: 0,
+    });
+    ov.push(Overlay {
+        label: "start",
+        points: &start,
+        color: RGBColor(44, 160, 44),
+        line: false,
+        size: 9,
+    });
+    ov.push(Overlay {
+        label: "end",
+        points: &end,
+        color: RGBColor(0, 0, 0),
+        line: false,
+        size: 7,
+    });
+    zoomed(path, map, &ov, 10.0, Some(title))
+}
+
+/// A trajectory plot's title: the recording, the map, and the mean errors at the later
+/// waypoints of both trajectories when the recording has waypoints.
+pub fn trajectory_title(
+    recording: &str,
+    map: &FloorMap,
+    shs: &[crate::filter::TrackPoint],
+    filter: &[crate::filter::TrackPoint],
+    waypoints: &[crate::recording::Waypoint],
+) -> String {
+    let mut t = format!("{recording} on {}", map.name);
+    if waypoints.len() >= 2 {
+        let mean = |p: &[crate::filter::TrackPoint]| {
+            crate::eval::mean(
+                crate::eval::track::waypoint_errors(p, waypoints)
+                    .iter()
+                    .map(|e| e.error_m),
+            )
+        };
+        t.push_str(&format!(
+            ": mean error particle filter {:.2} m, step-and-heading {:.2} m at {} waypoints",
+            mean(filter),
+            mean(shs),
+            waypoints.len() - 1
+        ));
+    }
+    t
 }

@@ -9,7 +9,7 @@ pub mod sphere;
 pub mod step_stages;
 
 pub use cdf::plot_error_cdf;
-pub use floor::{Overlay, plot_floor, plot_floor_zoomed, plot_trajectories};
+pub use floor::{Overlay, plot_floor, plot_floor_zoomed, plot_trajectories, trajectory_title};
 pub use headings::plot_headings;
 pub use sphere::plot_sphere;
 pub use step_stages::plot_step_stages;

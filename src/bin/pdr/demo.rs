@@ -1,5 +1,5 @@
 //! `pdr demo`: the first thing a newcomer runs. It tracks the bundled sample walk
-//! (demo/ilc-B1: one ILC 2.0 trace and its floor plan, MIT licence, compiled into the
+//! (demo/ilc-F2: one ILC 2.0 trace and its floor plan, MIT licence, compiled into the
 //! binary) on its floor plan, prints the errors at the surveyed waypoints for the particle
 //! filter and the plain step-and-heading trajectory, and draws both on the plan.
 
@@ -11,10 +11,10 @@ use pdr::map::{ColourRules, FloorMap, Grid};
 use pdr::pipeline::{self, Options};
 use pdr::summary::RecordingSummary;
 
-const SAMPLE_NAME: &str = "demo/ilc-B1/5ddb93049191710006b57637.txt.gz";
-const SAMPLE: &[u8] = include_bytes!("../../../demo/ilc-B1/5ddb93049191710006b57637.txt.gz");
-const FLOOR_PNG: &[u8] = include_bytes!("../../../demo/ilc-B1/floor_image.png");
-const FLOOR_INFO: &str = include_str!("../../../demo/ilc-B1/floor_info.json");
+const SAMPLE_NAME: &str = "demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz";
+const SAMPLE: &[u8] = include_bytes!("../../../demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz");
+const FLOOR_PNG: &[u8] = include_bytes!("../../../demo/ilc-F2/floor_image.png");
+const FLOOR_INFO: &str = include_str!("../../../demo/ilc-F2/floor_info.json");
 
 #[derive(clap::Args)]
 #[command(
@@ -44,7 +44,7 @@ fn go(a: Args) -> pdr::Result<()> {
     }
     let info: serde_json::Value = serde_json::from_str(FLOOR_INFO).map_err(|e| {
         pdr::Error::parse(
-            Path::new("demo/ilc-B1/floor_info.json"),
+            Path::new("demo/ilc-F2/floor_info.json"),
             e.line(),
             e.to_string(),
         )
@@ -54,15 +54,15 @@ fn go(a: Args) -> pdr::Result<()> {
         info["map_info"]["height"].as_f64().unwrap_or(0.0),
     );
     let grid = Grid::from_image_bytes(
-        Path::new("demo/ilc-B1/floor_image.png"),
+        Path::new("demo/ilc-F2/floor_image.png"),
         FLOOR_PNG,
         w,
         h,
         &ColourRules::default(),
     )?;
     let map = FloorMap {
-        name: "ILC site1 B1".into(),
-        source: PathBuf::from("demo/ilc-B1"),
+        name: "ILC site1 F2".into(),
+        source: PathBuf::from("demo/ilc-F2"),
         grid,
         landmarks: Vec::new(),
         geo: None,
@@ -91,7 +91,7 @@ fn go(a: Args) -> pdr::Result<()> {
     );
     let steps = shs.len().saturating_sub(1);
     println!(
-        "pdr demo: a {:.0} s walk in a shopping mall (ILC 2.0, site1 floor B1, phone held in front),\n\
+        "pdr demo: a {:.0} s walk in a shopping mall (ILC 2.0, site1 floor F2, phone held in front),\n\
          bundled with pdr; {steps} steps, started at the first surveyed waypoint (position only).\n",
         rec.stream(pdr::SensorKind::Accelerometer)
             .map(|s| s.t[s.len() - 1] - s.t[0])
@@ -111,7 +111,8 @@ fn go(a: Args) -> pdr::Result<()> {
             k, s.mean, s.median, s.p90, s.max
         );
     }
-    pdr::report::plot_trajectories(&a.plot, &map, &shs, &pf_pts, &wps)?;
+    let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pf_pts, &wps);
+    pdr::report::plot_trajectories(&a.plot, &map, &shs, &pf_pts, &wps, &title)?;
     println!("\nplot: {}", a.plot.display());
     Ok(())
 }

@@ -83,6 +83,7 @@ fn go(a: Args) -> pdr::Result<()> {
     }
     if let Some(out) = &a.render {
         let ov = [Overlay {
+            size: 3,
             label: "waypoints",
             points: &points,
             color: plotters::style::RGBColor(214, 39, 40),

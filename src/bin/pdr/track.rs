@@ -317,13 +317,9 @@ fn go(a: Args) -> pdr::Result<()> {
             let track = run.best();
             if let Some(out) = &a.plot {
                 let pf: Vec<_> = track.iter().map(|p| p.track_point()).collect();
-                pdr::report::plot_trajectories(
-                    out,
-                    &map,
-                    &shs,
-                    &pf,
-                    rec.truth.waypoints.as_deref().unwrap_or(&[]),
-                )?;
+                let wps = rec.truth.waypoints.as_deref().unwrap_or(&[]);
+                let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pf, wps);
+                pdr::report::plot_trajectories(out, &map, &shs, &pf, wps, &title)?;
                 eprintln!("plot written to {}", out.display());
             }
             track
@@ -544,12 +540,15 @@ pub fn eval(a: EvalArgs) -> u8 {
                 errors.push(score(&run.track));
                 if let Some(dir) = &a.plot_dir {
                     let pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
+                    let shs = sh.dead_reckon(shs_start, t0);
+                    let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pts, &wps);
                     pdr::report::plot_trajectories(
                         &dir.join(format!("{}.svg", rec.name)),
                         &map,
-                        &sh.dead_reckon(shs_start, t0),
+                        &shs,
                         &pts,
                         &wps,
+                        &title,
                     )?;
                 }
                 if let Some(sm) = &run.smoothed {
