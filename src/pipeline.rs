@@ -340,15 +340,16 @@ pub fn map_path(rec: &Recording, spec: &std::path::Path) -> Result<std::path::Pa
         return Ok(rec.source.join("map.toml"));
     }
     if spec.as_os_str() == "auto" || vector {
-        let floor = rec
-            .source
-            .parent()
-            .and_then(|p| p.parent())
-            .filter(|d| d.join("floor_info.json").is_file())
+        // An ILC trace in <floor>/path_data_files/, or beside its floor's files.
+        let parent = rec.source.parent();
+        let floor = [parent, parent.and_then(|p| p.parent())]
+            .into_iter()
+            .flatten()
+            .find(|d| d.join("floor_info.json").is_file())
             .ok_or_else(|| {
                 Error::invalid(
                     &rec.source,
-                    "the floor plan is found automatically only for an ILC trace inside <floor>/path_data_files/ next to floor_info.json (or a simulated walk); name the map spec instead",
+                    "the floor plan is found automatically only for an ILC trace inside <floor>/path_data_files/ or beside floor_info.json (or a simulated walk); name the map spec instead",
                 )
             })?;
         return Ok(if vector {
@@ -371,7 +372,12 @@ pub fn map_for(rec: &Recording, spec: &std::path::Path) -> Result<crate::map::Fl
 pub fn floor_mismatch(rec: &Recording, map: &crate::map::FloorMap) -> Option<String> {
     let floor = rec.meta.extra.get("floor")?;
     let is_floor_folder = map.source.join("floor_info.json").is_file();
-    if !is_floor_folder || map.name.is_empty() || map.name.eq_ignore_ascii_case(floor) {
+    // The folder's name holds the floor as a token ("F2", "ilc-F2", "site1_F2").
+    let same = map
+        .name
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .any(|t| t.eq_ignore_ascii_case(floor));
+    if !is_floor_folder || map.name.is_empty() || same {
         return None;
     }
     Some(format!(

@@ -94,7 +94,7 @@ fn thesis_preset_runs_and_is_worse() {
             w,
             "--declination",
             "1.47",
-            "--preset",
+            "--attitude-preset",
             preset,
             "--json",
         ]);

@@ -255,7 +255,7 @@ fn a_byte_order_mark_is_ignored_everywhere() {
     let r = pdr(&[
         "steps",
         p.to_str().unwrap(),
-        "--settings",
+        "--step-settings",
         s.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
@@ -439,6 +439,55 @@ fn library_errors_are_sentences() {
     assert_eq!(r.code, 2);
     assert!(
         r.stderr.contains("YYYY-MM-DD") && !r.stderr.contains("--date"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn one_set_of_flag_names_and_step_settings_reach_tracking() {
+    let rec = fixture(B1);
+    let rec = rec.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("steps.toml");
+    // A stricter walk detector (std over 0.8 s above 3 m/s²) finds fewer steps.
+    std::fs::write(&s, "walk_std = 3.0\n").unwrap();
+    let count = |extra: &[&str]| {
+        let mut a = vec!["track", rec, "--no-map", "-o", "-"];
+        a.extend_from_slice(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{extra:?}: {}", r.stderr);
+        r.stdout.lines().count()
+    };
+    let (default, strict) = (count(&[]), count(&["--step-settings", s.to_str().unwrap()]));
+    assert!(
+        strict < default,
+        "--step-settings did not reach the detector: {strict} vs {default}"
+    );
+    // The same flag names in every command; the old ambiguous ones are refused with a tip.
+    for cmd in [
+        vec!["steps", rec, "--step-preset", "thesis"],
+        vec!["eval", "steps", "x", "--step-preset", "thesis"],
+        vec![
+            "track",
+            rec,
+            "--no-map",
+            "--step-preset",
+            "thesis",
+            "--attitude-preset",
+            "thesis",
+        ],
+        vec!["attitude", rec, "--attitude-preset", "thesis"],
+        vec!["eval", "headings", "x", "--heading-method", "axis"],
+        vec!["eval", "track", "x", "--no-map", "--heading-method", "axis"],
+    ] {
+        let r = pdr(&[&cmd[..], &["--help"]].concat());
+        assert_eq!(r.code, 0, "{cmd:?}: {}", r.stderr);
+    }
+    let r = pdr(&["track", rec, "--no-map", "--preset", "thesis"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("unexpected argument '--preset'"),
         "{}",
         r.stderr
     );

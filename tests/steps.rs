@@ -37,7 +37,7 @@ fn oxford_counts_default_and_thesis() {
     assert!(max <= 10.0, "default worst recording {max} %");
     assert!(f1 >= 0.95, "default pooled F1 {f1}");
 
-    let r = pdr(&["eval", "steps", ox, "--preset", "thesis", "--json"]);
+    let r = pdr(&["eval", "steps", ox, "--step-preset", "thesis", "--json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let mean_t = f(&v["summary"]["abs_count_error_pct"]["mean"]);
@@ -130,7 +130,7 @@ fn bad_settings_and_profiles_are_reported() {
     let r = pdr(&[
         "steps",
         rec.to_str().unwrap(),
-        "--settings",
+        "--step-settings",
         s.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 2);
@@ -148,7 +148,7 @@ fn bad_settings_and_profiles_are_reported() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("s.toml:2"), "{}", r.stderr);
-    let r = pdr(&["steps", rec.to_str().unwrap(), "--preset", "fast"]);
+    let r = pdr(&["steps", rec.to_str().unwrap(), "--step-preset", "fast"]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("unknown preset"), "{}", r.stderr);
 }

@@ -1,6 +1,7 @@
 //! pdr's recording folder (what `pdr simulate` writes): `phone.csv` and optionally
 //! `watch.csv` (pdr's CSV, one device each, each on its own clock), and ground truth in
-//! `truth_steps.csv` (`t`), `truth_positions.csv` (`t,x,y,heading`, read as waypoints) and
+//! `truth_steps.csv` (`t`), `truth_positions.csv` (`t,x,y,heading`, read as waypoints; their
+//! path is the true walked distance) and
 //! `truth_events.csv` (`t,type`), all on the phone's clock.
 
 use std::path::Path;
@@ -62,6 +63,15 @@ pub fn read(dir: &Path) -> Result<Recording> {
             })
             .collect::<Result<_>>()?;
         w.sort_by(|a, b| a.t.total_cmp(&b.t));
+        // The true positions are every step (the simulator's): their path is the walked
+        // distance, so step-length models can be fitted and scored on simulated walks.
+        if rec.truth.distance_m.is_none() && w.len() >= 2 {
+            rec.truth.distance_m = Some(
+                w.windows(2)
+                    .map(|p| (p[1].x - p[0].x).hypot(p[1].y - p[0].y))
+                    .sum(),
+            );
+        }
         rec.truth.waypoints = Some(w);
     }
     let ev = dir.join("truth_events.csv");

@@ -6,12 +6,12 @@ use pdr::attitude::{self, Calibration, EkfSettings};
 
 #[derive(clap::Args, Clone)]
 pub struct AttitudeOpts {
-    /// Filter preset: default (pdr's) or thesis (Kok et al. 2017 as in the thesis).
-    #[arg(long, default_value = "default")]
-    pub preset: String,
-    /// A TOML file with filter settings on top of the preset (see README).
+    /// Attitude filter preset: default (pdr's) or thesis (Kok et al. 2017 as in the thesis).
+    #[arg(long, default_value = "default", value_name = "P")]
+    pub attitude_preset: String,
+    /// A TOML file with attitude filter settings on top of the preset (see docs/settings.md).
     #[arg(long, value_name = "FILE")]
-    pub settings: Option<PathBuf>,
+    pub attitude_settings: Option<PathBuf>,
     /// A calibration from `pdr calibrate` (repeat for several sensors); it replaces the
     /// platform's correction of that sensor.
     #[arg(long = "calib", value_name = "FILE")]
@@ -72,8 +72,8 @@ impl North {
 impl AttitudeOpts {
     pub fn load(&self) -> pdr::Result<(EkfSettings, Vec<Calibration>)> {
         let s = crate::common::toml_settings(
-            EkfSettings::preset(&self.preset)?,
-            self.settings.as_deref(),
+            EkfSettings::preset(&self.attitude_preset)?,
+            self.attitude_settings.as_deref(),
             "attitude settings",
         )?;
         let c = self
@@ -87,7 +87,7 @@ impl AttitudeOpts {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr attitude ../shared/data/attitude/Thibaud_Nexus5_NoDist_Texting -o att.csv\n  pdr attitude walk.csv --declination 1.47 --euler --rate 50\n\n\
+    after_help = "Examples:\n  pdr attitude tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting -o att.csv\n  pdr simulate -o walk && pdr attitude walk --declination 1.47 --euler --rate 50\n\n\
 Output: t,qw,qx,qy,qz (body → East-North-Up; body = the phone's sensor axes: x right, y top, \
 z out of the screen), one row per gyroscope sample or at --rate. North is magnetic unless \
 --declination (or --lat/--lon/--date for the World Magnetic Model) is given; the first \

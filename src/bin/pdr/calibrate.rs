@@ -15,7 +15,7 @@ pub enum Sensor {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr calibrate ../shared/data/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml --plot mag.svg\n  pdr calibrate ../shared/data/attitude/calib_gyr_Nexus5_d1 --sensor gyro -o gyro.toml\n  pdr attitude walk/ --calib mag.toml --calib gyro.toml\n\n\
+    after_help = "Examples:\n  pdr calibrate tests/fixtures/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml\n  pdr calibrate tests/fixtures/attitude/calib_gyr_Nexus5_d1 --sensor gyro -o gyro.toml\n  pdr attitude tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting --calib mag.toml -o att.csv\n\n\
 gyro: bias and noise per axis from the still periods (1 s windows where the gyroscope and the \
 accelerometer magnitude are quiet). acc, mag: the ellipsoid fit of Kok & Schön (2016): least \
 squares with Tr A = 1 and A positive definite, D and o from A, b, c, then Gauss-Newton on the \

@@ -57,6 +57,23 @@ pub fn check_ext(path: Option<&Path>, exts: &[&str]) -> Result<(), Error> {
     }
 }
 
+/// The step detector's options, named alike in every command that detects steps.
+#[derive(clap::Args, Clone, Debug)]
+pub struct StepOpts {
+    /// Step detector preset: default (pdr's) or thesis (van Ingen 2020 / Salvi et al. 2018).
+    #[arg(long, default_value = "default", value_name = "P")]
+    pub step_preset: String,
+    /// A TOML file with step detector settings on top of the preset (see docs/settings.md).
+    #[arg(long, value_name = "FILE")]
+    pub step_settings: Option<PathBuf>,
+}
+
+impl StepOpts {
+    pub fn load(&self) -> Result<DetectorSettings, Error> {
+        detector_settings(&self.step_preset, self.step_settings.as_deref())
+    }
+}
+
 /// Detector settings: a preset, then a TOML file's values on top.
 pub fn detector_settings(preset: &str, file: Option<&Path>) -> Result<DetectorSettings, Error> {
     toml_settings(

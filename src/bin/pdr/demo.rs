@@ -18,7 +18,7 @@ const FLOOR_INFO: &str = include_str!("../../../demo/ilc-F2/floor_info.json");
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr demo\n  pdr demo --plot /tmp/demo.svg\n  pdr demo --info --json"
+    after_help = "Examples:\n  pdr demo\n  pdr demo --plot demo.svg\n  pdr demo --info --json"
 )]
 pub struct Args {
     /// Only describe the sample (`pdr info`), no tracking.

@@ -30,7 +30,7 @@ pub enum EvalCommand {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr eval headings ../shared/data/attitude/Thibaud_* --declination 1.47 --calib mag.toml\n\n\
+    after_help = "Examples:\n  pdr calibrate tests/fixtures/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml\n  pdr eval headings tests/fixtures/attitude --declination 1.47 --calib mag.toml\n\n\
 Steps from the default detector, the attitude from the filter, one heading per step (--method: \
 axis = the phone's top edge, pca = the principal axis of the horizontal acceleration over the \
 last stride with the sign from the gait, auto = axis when the phone is held in front, pca \
@@ -47,9 +47,9 @@ pub struct HeadingsArgs {
     pub opts: crate::attitude::AttitudeOpts,
     #[command(flatten)]
     pub north: crate::attitude::North,
-    /// auto, axis or pca.
-    #[arg(long, default_value = "auto")]
-    pub method: pdr::steps::heading::HeadingMethod,
+    /// Step heading method: auto, axis or pca.
+    #[arg(long, default_value = "auto", value_name = "METHOD")]
+    pub heading_method: pdr::steps::heading::HeadingMethod,
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -63,7 +63,7 @@ pub struct HeadingsArgs {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr eval attitude ../shared/data/attitude --declination 1.47\n  pdr eval attitude walk/ --truth walk/groundtruth.csv --plot yaw.svg\n\n\
+    after_help = "Examples:\n  pdr eval attitude tests/fixtures/attitude --declination 1.47\n  pdr calibrate tests/fixtures/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml\n  pdr eval attitude tests/fixtures/attitude --calib mag.toml --plot yaw.svg\n\n\
 Per recording and frame of the reference (slerp of the estimate, no extrapolation, no \
 interpolation across gaps, the first --skip seconds of the common interval left out): the \
 total angle error 2·acos|<q_est, q_ref>| and the heading error (the twist about Up of \
@@ -110,12 +110,8 @@ pub struct Common {
     pub paths: Vec<PathBuf>,
     #[arg(long, default_value = "auto", value_name = "NAME")]
     pub format: crate::InputFormat,
-    /// Detector preset: default or thesis.
-    #[arg(long, default_value = "default")]
-    pub preset: String,
-    /// A TOML file with detector settings on top of the preset.
-    #[arg(long, value_name = "FILE")]
-    pub settings: Option<PathBuf>,
+    #[command(flatten)]
+    pub step: crate::common::StepOpts,
     /// Print JSON instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -129,7 +125,7 @@ pub struct Common {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr eval steps ../shared/data/oxford-steps/optimisation\n  pdr eval steps ../shared/data/oxford-steps/optimisation --preset thesis --json\n\n\
+    after_help = "Examples:\n  pdr eval steps tests/fixtures/oxford-steps\n  pdr eval steps tests/fixtures/oxford-steps --step-preset thesis --json\n\n\
 Per recording: true and detected counts, signed count error (%), and one-to-one matching of \
 detected to true instants within --tolerance (greedy, nearest first): precision, recall, F1. \
 Summary: mean and median absolute count error over recordings, the worst one, pooled F1, and \
@@ -160,7 +156,7 @@ pub struct StepsArgs {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr fit-steps ../shared/data/sle/*/test_path1 --model tian -o tian.toml\n  pdr eval distance ../shared/data/sle/*/test_path2 --profile tian.toml"
+    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk --model tian -o tian.toml\n  pdr eval distance walk2 --profile tian.toml"
 )]
 pub struct DistanceArgs {
     #[command(flatten)]
@@ -198,7 +194,7 @@ pub fn run(c: EvalCommand) -> u8 {
 }
 
 fn settings_or_exit(c: &Common) -> Result<DetectorSettings, u8> {
-    crate::common::detector_settings(&c.preset, c.settings.as_deref()).map_err(|e| {
+    c.step.load().map_err(|e| {
         eprintln!("{e}");
         2
     })
@@ -302,7 +298,7 @@ fn steps(a: StepsArgs) -> u8 {
     }
     if a.common.json {
         let v = serde_json::json!({
-            "preset": a.common.preset,
+            "preset": a.common.step.step_preset,
             "tolerance_s": a.tolerance,
             "truth_debounce_s": a.truth_debounce,
             "settings": settings,
@@ -346,7 +342,7 @@ fn steps(a: StepsArgs) -> u8 {
         };
         println!(
             "\npreset {}, tolerance ±{} s{}",
-            a.common.preset,
+            a.common.step.step_preset,
             a.tolerance,
             if a.truth_debounce > 0.0 {
                 format!(", truth debounced at {} s", a.truth_debounce)
@@ -405,7 +401,7 @@ fn plot(
     };
     let title = format!(
         "{} — preset {} ({} detected, {} true)",
-        row.name, a.common.preset, row.score.detected, row.score.truth
+        row.name, a.common.step.step_preset, row.score.detected, row.score.truth
     );
     pdr::report::plot_step_stages(out, &title, &trace, &det, truth.as_deref(), window, origin)?;
     eprintln!("plot written to {}", out.display());

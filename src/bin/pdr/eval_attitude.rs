@@ -161,7 +161,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
     });
     if a.json {
         let v = serde_json::json!({
-            "preset": a.opts.preset,
+            "preset": a.opts.attitude_preset,
             "settings": settings,
             "declination_deg": declination,
             "skip_s": a.skip,
@@ -202,7 +202,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
         let f = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| format!("{x:.2}"));
         println!(
             "\npreset {}, declination {} deg, first {} s skipped",
-            a.opts.preset, declination, a.skip
+            a.opts.attitude_preset, declination, a.skip
         );
         println!(
             "mean over recordings: pdr angle {} yaw {} | rotation vector angle {} yaw {}",
@@ -271,7 +271,7 @@ pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
                 let q: Vec<_> = track.q.iter().map(|q| corr * q).collect();
                 let steps =
                     pdr::steps::detect_steps(&rec, &pdr::steps::DetectorSettings::default())?;
-                let method = a.method.resolve(rec.meta.carrying_mode.as_deref());
+                let method = a.heading_method.resolve(rec.meta.carrying_mode.as_deref());
                 let acc = rec.require(SensorKind::Accelerometer)?;
                 let hint = pdr::steps::heading::forward_hint(rec.meta.carrying_mode.as_deref());
                 let h =

@@ -67,7 +67,7 @@ pub fn detect_with(
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr simulate -o walk && pdr events walk -o events.csv\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk && pdr events walk -o events.csv\n  pdr events tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting --wrist phone --json\n\n\
 Output t,type,confidence (t on the phone's clock): still (no step and little motion for ≥ 1 s, \
 at its start), door (the wrist turns through ≥ 120° while the walker stands), turn_left / \
 turn_right (≥ 60° within 2 s), stairs_up / stairs_down (barometer, ≥ 0.25 hPa within 8 s). \
@@ -120,7 +120,7 @@ pub fn events_csv(events: &[Event]) -> String {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  for s in 1 2 3; do pdr simulate --seed $s -o sim/$s; done; pdr eval events sim\n\n\
+    after_help = "Examples:\n  for s in 1 2 3; do pdr simulate --seed $s -o sim/$s; done; pdr eval events sim\n  pdr eval events tests/fixtures/ilc/site1 --wrist phone\n\n\
 A detected event matches a true one of the same type within ±tolerance (one to one, nearest \
 first). Precision = matched / detected, recall = matched / true, per type, pooled. For \
 simulated recordings (sim.toml beside them) the watch clock offset's error is reported too."

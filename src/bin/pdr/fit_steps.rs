@@ -10,7 +10,7 @@ use pdr::steps::length::{FitWalk, fit};
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr fit-steps ../shared/data/sle/*/test_path1 --model tian -o tian.toml\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk walk2 --model tian -o tian.toml\n  pdr fit-steps walk walk2 --model weinberg --json\n\n\
 Fits K by least squares on the total distance of each walk (recordings must carry their true \
 walked distance, and the person's height for tian)."
 )]
@@ -29,12 +29,8 @@ pub struct Args {
     /// Height in metres for walks that do not state it (tian).
     #[arg(long, value_name = "METRES", value_parser = crate::height)]
     pub height: Option<f64>,
-    /// Detector preset.
-    #[arg(long, default_value = "default")]
-    pub preset: String,
-    /// A TOML file with detector settings on top of the preset.
-    #[arg(long, value_name = "FILE")]
-    pub settings: Option<PathBuf>,
+    #[command(flatten)]
+    pub step: crate::common::StepOpts,
     /// Where to write the profile (TOML).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -44,7 +40,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> u8 {
-    let settings = match crate::common::detector_settings(&a.preset, a.settings.as_deref()) {
+    let settings = match a.step.load() {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{e}");

@@ -6,7 +6,7 @@ use pdr::summary::RecordingSummary;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr info trace.txt.gz\n  pdr info walk1/ walk2/ --json\n  pdr info mylog.csv --format csv\n\n\
+    after_help = "Examples:\n  pdr info demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr info tests/fixtures/oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1 --json\n  pdr info tests/fixtures/attitude/* --json\n\n\
 With several paths, a failing one is reported on stderr and the others still run (exit code 1)."
 )]
 pub struct Args {

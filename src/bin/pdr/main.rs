@@ -30,7 +30,7 @@ use clap::{Parser, Subcommand};
     long_about = "Pedestrian dead reckoning: phone (and watch) sensor recordings + a floor plan → the path walked.\n\n\
 Every command reads recordings in any supported format (oxford, sle, senslogs, ilc, csv; .gz \
 is read transparently) and works in SI units on the file's own clock.",
-    after_help = "Examples:\n  pdr demo\n  pdr info ../shared/data/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz\n  pdr info ../shared/data/oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1 --json\n\n\
+    after_help = "Examples:\n  pdr demo\n  pdr info demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr simulate -o walk && pdr track walk --map auto -o walk.csv\n\n\
 Exit codes: 0 success, 1 some inputs of a batch failed, 2 bad input or usage."
 )]
 struct Cli {

@@ -6,7 +6,7 @@ use pdr::report::Overlay;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr map ../shared/data/ilc/site1/B1 --render b1.svg\n  pdr map floor.toml --render floor.svg --waypoints ../shared/data/ilc/site1/B1/path_data_files\n\n\
+    after_help = "Examples:\n  pdr map tests/fixtures/ilc/site1/B1 --render b1.svg\n  pdr map demo/ilc-F2 --render f2.svg --waypoints demo/ilc-F2\n  pdr simulate -o walk && pdr map walk/map.toml --render office.svg\n\n\
 SPEC is a map spec (.toml: image, width_m/height_m or meters_per_pixel, [rules]) or an ILC floor \
 folder (floor_image.png + floor_info.json). Prints the grid's size, cell size and free share; \
 with --waypoints, the share of the recordings' ground-truth waypoints that land on free cells \

@@ -8,7 +8,7 @@ use pdr::pipeline;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr report ../shared/data/ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz --map auto -o report.html\n  pdr simulate -o walk && pdr report walk --map auto --events detect -o walk.html\n\n\
+    after_help = "Examples:\n  pdr report demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz --map auto -o report.html\n  pdr simulate -o walk && pdr report walk --map auto --events detect -o walk.html\n  pdr report tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting --no-map -o att.html\n\n\
 One self-contained HTML file (no network needed to view it): the trajectory on the floor plan \
 (particle filter, smoothed, step-and-heading, waypoints, events) with a slider that shows the \
 particle cloud at each step; the errors at the waypoints and their CDF when the recording has \

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk1                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map floor.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk1 --map walk1/map.toml --events walk1/truth_events.csv\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map walk/map.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk --map walk/map.toml --events walk/truth_events.csv\n\n\
 OUT is a folder: phone.csv and watch.csv (pdr's CSV, one device each; the watch's clock is \
 offset, see sim.toml), truth_positions.csv (t,x,y,heading per step), truth_steps.csv, \
 truth_events.csv (t,type: door, still), sim.toml (the settings), and the map as map.toml + \

@@ -6,7 +6,7 @@ use pdr::steps::{Profile, detect_steps};
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr steps walk.json.gz\n  pdr steps walk.json.gz --profile tian.toml -o steps.csv\n  pdr steps trace.txt.gz --preset thesis --json\n\n\
+    after_help = "Examples:\n  pdr steps demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr steps demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz --step-preset thesis --json\n  pdr simulate -o walk && pdr fit-steps walk --model tian -o tian.toml\n  pdr steps walk --profile tian.toml -o steps.csv\n\n\
 The CSV has the header t,frequency_hz,acc_range,length_m: t in seconds on the recording's clock \
 (the step's peak), the step frequency from the interval to the previous step (empty after a pause), \
 the acceleration range within the step (m/s²) and the length from the profile (empty without one)."
@@ -16,12 +16,8 @@ pub struct Args {
     pub path: PathBuf,
     #[arg(long, default_value = "auto", value_name = "NAME")]
     pub format: crate::InputFormat,
-    /// Detector preset: default (pdr's) or thesis (van Ingen 2020 / Salvi et al. 2018).
-    #[arg(long, default_value = "default")]
-    pub preset: String,
-    /// A TOML file with detector settings on top of the preset (see README).
-    #[arg(long, value_name = "FILE")]
-    pub settings: Option<PathBuf>,
+    #[command(flatten)]
+    pub step: crate::common::StepOpts,
     /// A step-length profile from `pdr fit-steps`; without one, lengths stay empty.
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
@@ -42,7 +38,7 @@ pub fn run(a: Args) -> u8 {
 
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
-    let settings = crate::common::detector_settings(&a.preset, a.settings.as_deref())?;
+    let settings = a.step.load()?;
     let rec = pdr::io::read(&a.path, a.format.0)?;
     let mut steps = detect_steps(&rec, &settings)?;
     if let Some(p) = &a.profile {
@@ -85,7 +81,7 @@ fn go(a: Args) -> pdr::Result<()> {
             "distance_m": distance,
             "true_steps": rec.truth.steps.as_ref().map(Vec::len),
             "true_distance_m": rec.truth.distance_m,
-            "preset": a.preset,
+            "preset": a.step.step_preset,
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {

@@ -61,9 +61,8 @@ pub struct TrackOpts {
     pub declination: f64,
     #[command(flatten)]
     pub attitude: crate::attitude::AttitudeOpts,
-    /// Step detector preset (`--preset` is the attitude filter's).
-    #[arg(long, default_value = "default", value_name = "P")]
-    pub step_preset: String,
+    #[command(flatten)]
+    pub step: crate::common::StepOpts,
     /// Track without a map: the step-and-heading trajectory alone.
     #[arg(long, conflicts_with = "map")]
     pub no_map: bool,
@@ -99,7 +98,7 @@ impl TrackOpts {
         }
         let (ekf, calibs) = self.attitude.load()?;
         Ok(Options {
-            detector: crate::common::detector_settings(&self.step_preset, None)?,
+            detector: self.step.load()?,
             profile: match &self.profile {
                 Some(p) => pdr::steps::Profile::load(p)?,
                 None => pipeline::default_profile(),
@@ -237,7 +236,7 @@ impl TrackOpts {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr track ../shared/data/ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz --map auto --plot traj.svg -o traj.csv\n  pdr track walk.csv --map floor.toml --start 12.5,3.0 --seed 7\n  pdr track walk.csv --no-map -o shs.csv\n\n\
+    after_help = "Examples:\n  pdr track demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz --map auto --plot traj.svg -o traj.csv\n  pdr simulate -o walk && pdr track walk --map auto --start 2,10 --seed 7 -o walk.csv\n  pdr track walk --no-map -o shs.csv\n\n\
 Output: with a map t,x,y,heading,std_x,std_y (the particle filter's mean and spread), without \
 one t,x,y,heading; heading in degrees clockwise from the map's north; one row at the start and \
 one per step, t on the recording's clock (ILC: unix ms / 1000). --particles, --seed and \
@@ -404,7 +403,7 @@ fn note_walls(run: &pipeline::FilterRun) {
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  pdr eval track ../shared/data/ilc/site1 --no-map\n\n\
+    after_help = "Examples:\n  pdr eval track tests/fixtures/ilc/site1 --map auto\n  pdr eval track tests/fixtures/ilc/site1 --no-map --csv per-recording.csv\n\n\
 Errors at every ground-truth waypoint after the first (the estimate interpolated linearly at \
 the waypoint's time), pooled over recordings and per floor, and by distance walked (along the \
 waypoint polyline) 0–20 m, 20–50 m, > 50 m."
