@@ -169,3 +169,36 @@ fn every_doc_example_on_the_data_sets_runs() {
         run_all(&f.display().to_string(), &ex, Some(&data));
     }
 }
+
+/// docs/settings.md lists every key of every settings file, so that it cannot drift from
+/// the code (regenerate its tables from `cargo run --example settings_json`).
+#[test]
+fn the_settings_docs_list_every_key() {
+    let doc = std::fs::read_to_string(root().join("docs/settings.md")).unwrap();
+    let structs = [
+        (
+            "step detector",
+            serde_json::to_value(pdr::steps::DetectorSettings::default()).unwrap(),
+        ),
+        (
+            "attitude filter",
+            serde_json::to_value(pdr::attitude::EkfSettings::default()).unwrap(),
+        ),
+        (
+            "particle filter",
+            serde_json::to_value(pdr::filter::PfSettings::default()).unwrap(),
+        ),
+        (
+            "simulator",
+            serde_json::to_value(pdr::sim::SimSettings::default()).unwrap(),
+        ),
+    ];
+    for (what, v) in structs {
+        for k in v.as_object().unwrap().keys() {
+            assert!(
+                doc.contains(&format!("| `{k}` |")),
+                "docs/settings.md lacks the {what} setting `{k}`"
+            );
+        }
+    }
+}

@@ -28,9 +28,13 @@ pub struct PfSettings {
     /// within `kld_epsilon` (KL divergence) of the true one with probability 0.99, between
     /// `min_particles` and `particles`.
     pub adaptive: bool,
+    /// KLD-sampling: the fewest particles kept.
     pub min_particles: usize,
+    /// KLD-sampling: the KL divergence bound ε.
     pub kld_epsilon: f64,
+    /// KLD-sampling: histogram bin size in x and y, m.
     pub kld_bin_m: f64,
+    /// KLD-sampling: histogram bin size of the heading offset, degrees.
     pub kld_bin_deg: f64,
     /// Radius of the start disc, m.
     pub start_radius_m: f64,
@@ -50,11 +54,13 @@ pub struct PfSettings {
     pub resample_below: f64,
     /// The resampling scheme: systematic (thesis), stratified, multinomial or residual.
     pub resampling: Resampling,
+    /// Random seed: runs are deterministic for a seed.
     pub seed: u64,
     /// The estimate: `mmse` (the weighted mean, thesis eq. 3-31) or `cluster` (the weighted
     /// mean of the dominant cluster: the particles within `cluster_radius_m` of the heaviest
     /// 2 m cell, refined once), which does not fall between two modes.
     pub estimate: EstimateKind,
+    /// `cluster` estimate: radius of the dominant cluster, m.
     pub cluster_radius_m: f64,
     /// A smoothed trajectory besides the filter's (see [`Smoothing`]).
     pub smoothing: Smoothing,

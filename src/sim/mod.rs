@@ -42,22 +42,33 @@ use crate::map::FloorMap;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
+    /// Length of a random walk, minutes.
     pub minutes: f64,
+    /// Random seed: the same seed gives the same walk, byte for byte.
     pub seed: u64,
+    /// Phone sample rate, Hz.
     pub phone_hz: f64,
+    /// Watch sample rate, Hz.
     pub watch_hz: f64,
+    /// Mean cadence (steps per second), Hz.
     pub cadence_hz: f64,
+    /// Step-to-step cadence spread, fraction of the cadence.
     pub cadence_sd: f64,
+    /// Mean step length, m.
     pub step_m: f64,
+    /// Step-to-step length spread, fraction of the step.
     pub step_sd: f64,
+    /// The walker's height, m (written into the recording's metadata).
     pub height_m: f64,
-    /// Chance of a stand-still in a room, and in the corridor after leaving one.
+    /// Chance of a stand-still in a room.
     pub still_in_room: f64,
+    /// Chance of a stand-still in the corridor after leaving a room.
     pub still_in_corridor: f64,
     /// Stand-still duration range, s.
     pub still_s: [f64; 2],
     /// Door pause duration range, s (the gesture takes 1.8 s of it).
     pub door_s: [f64; 2],
+    /// The watch clock's offset from the phone's (watch = phone + offset), s.
     pub watch_offset_s: f64,
     /// Disturbance of the magnetic field next to walls, µT.
     pub mag_disturbance_ut: f64,

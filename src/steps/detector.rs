@@ -72,14 +72,16 @@ pub struct DetectorSettings {
     pub min_interval_s: f64,
     /// periodic: window of the autocorrelation that gives the step period, s.
     pub period_window_s: f64,
-    /// periodic: shortest and longest stride (two steps) searched, s.
+    /// periodic: shortest stride (two steps) searched, s.
     pub stride_min_s: f64,
+    /// periodic: longest stride (two steps) searched, s.
     pub stride_max_s: f64,
     /// periodic: a step is the largest sample within ± this fraction of the period.
     pub peak_window: f64,
     /// periodic: prominence over the preceding period must exceed this many std of the
     /// signal over `amplitude_window_s`.
     pub prominence_sd: f64,
+    /// periodic: window of the signal's std that scales the prominence test, s.
     pub amplitude_window_s: f64,
     /// periodic: of two steps closer than this fraction of the period, keep the larger.
     pub merge_gap: f64,

@@ -28,7 +28,8 @@ use clap::{Parser, Subcommand};
     version,
     about = "Pedestrian dead reckoning: phone (and watch) sensor recordings + a floor plan → the path walked",
     long_about = "Pedestrian dead reckoning: phone (and watch) sensor recordings + a floor plan → the path walked.\n\n\
-Every command reads recordings in any supported format (oxford, sle, senslogs, ilc, csv; .gz \
+Every command reads recordings in any supported format (oxford, sle, senslogs, ilc, csv, folder, \
+sensorlog, phyphox, sensorlogger; .gz \
 is read transparently) and works in SI units on the file's own clock.",
     after_help = "Examples:\n  pdr demo\n  pdr info demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr simulate -o walk && pdr track walk --map auto -o walk.csv\n\n\
 Exit codes: 0 success, 1 some inputs of a batch failed, 2 bad input or usage."
