@@ -492,3 +492,36 @@ fn one_set_of_flag_names_and_step_settings_reach_tracking() {
         r.stderr
     );
 }
+
+#[test]
+fn a_calibration_the_recording_cannot_support_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("acc.toml");
+    // The phone lying still in one orientation: an accelerometer ellipsoid is not defined.
+    let still = fixture("attitude/calib_gyr_Nexus5_d1");
+    let r = pdr(&[
+        "calibrate",
+        still.to_str().unwrap(),
+        "--sensor",
+        "acc",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stdout);
+    assert!(r.stderr.contains("too few orientations"), "{}", r.stderr);
+    assert!(r.stderr.contains("each face up and down"), "{}", r.stderr);
+    assert!(!out.exists(), "no calibration may be written");
+    // A figure-eight recording covers the sphere: measured coverage 0.21 (1/3 is even).
+    let mag = fixture("attitude/calib_mag_Nexus5_d1");
+    let r = pdr(&[
+        "calibrate",
+        mag.to_str().unwrap(),
+        "--sensor",
+        "mag",
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let c = common::f(&v["coverage"]);
+    assert!((0.1..=1.0 / 3.0).contains(&c), "coverage {c}");
+}

@@ -45,6 +45,10 @@ pub struct Calibration {
     /// Gyroscope: seconds of still data used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub still_s: Option<f64>,
+    /// Ellipsoid: how evenly the calibrated samples' directions cover the sphere, the
+    /// smallest eigenvalue of their scatter Σ uuᵀ / n (1/3 when even, 0 for one direction).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<f64>,
     /// Samples used.
     pub samples: usize,
 }
@@ -211,6 +215,7 @@ pub fn fit_gyro_bias(gyro: &Stream, acc: Option<&Stream>, fitted_on: &str) -> Re
         residual_after: after,
         noise_sd: Some(var.map(f64::sqrt)),
         still_s: Some(still_s),
+        coverage: None,
         samples: idx.len(),
     })
 }
@@ -480,6 +485,22 @@ pub fn fit_ellipsoid_calibration(
         / ys.len() as f64)
         .sqrt();
     let row = |r: usize| [l[(r, 0)], l[(r, 1)], l[(r, 2)]];
+    let calibrated: Vec<Vector3<f64>> = ys.iter().map(|y| l * (y - el.o)).collect();
+    let coverage = direction_coverage(&calibrated);
+    let after = el.residual(&ys);
+    let what = sensor.name();
+    if coverage < MIN_COVERAGE {
+        return Err(Error::Usage(format!(
+            "{fitted_on}: the {what} samples cover too few orientations for an ellipsoid fit (coverage {coverage:.3}, needs {MIN_COVERAGE}): record the phone turned through every orientation (a slow figure eight for a magnetometer; still in each of six orientations, each face up and down, for an accelerometer)"
+        )));
+    }
+    if after > before {
+        return Err(Error::Usage(format!(
+            "{fitted_on}: the fit would make the {what} samples fit a sphere worse ({:.2} % → {:.2} %), so no calibration is written: the recording does not constrain it; record the phone turned through every orientation",
+            100.0 * before,
+            100.0 * after
+        )));
+    }
     Ok(Calibration {
         sensor,
         method: "ellipsoid".into(),
@@ -487,17 +508,97 @@ pub fn fit_ellipsoid_calibration(
         offset: [el.o[0], el.o[1], el.o[2]],
         matrix: [row(0), row(1), row(2)],
         residual_before: before,
-        residual_after: el.residual(&ys),
+        residual_after: after,
         noise_sd: None,
         still_s: None,
+        coverage: Some(coverage),
         samples: ys.len(),
     })
 }
+
+/// The fewest orientations an ellipsoid fit trusts: the calibrated directions' scatter must
+/// have its smallest eigenvalue at least this (a still phone in one orientation gives ~0;
+/// the Inria calibration recordings 0.15–0.28).
+pub const MIN_COVERAGE: f64 = 0.05;
+
+/// The smallest eigenvalue of the scatter of the unit directions of `v` (see
+/// [`Calibration::coverage`]).
+pub fn direction_coverage(v: &[Vector3<f64>]) -> f64 {
+    let mut s = nalgebra::Matrix3::zeros();
+    let mut n = 0usize;
+    for x in v {
+        let len = x.norm();
+        if len > 0.0 && len.is_finite() {
+            let u = x / len;
+            s += u * u.transpose();
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return 0.0;
+    }
+    (s / n as f64)
+        .symmetric_eigenvalues()
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .max(0.0)
+}
+
+/// The accelerometer's ellipsoid calibration from a recording of the phone held still in
+/// many orientations: the still samples (windows of [`STILL_WINDOW_S`] where every axis
+/// varies by less than [`STILL_MAX_SD`]), fitted to a sphere of standard gravity. Refused
+/// when there are too few still samples, when they cover too few orientations, or when
+/// the fit would make the samples fit the sphere worse than they already do.
+pub fn fit_accelerometer(
+    raw: &Stream,
+    fitted_on: &str,
+    solver: EllipsoidSolver,
+) -> Result<(Calibration, Stream)> {
+    let still = still_accelerometer(raw, STILL_WINDOW_S, STILL_MAX_SD);
+    if still.len() < MIN_STILL_SAMPLES {
+        return Err(Error::Usage(format!(
+            "{fitted_on}: too few still accelerometer samples ({}, needs {MIN_STILL_SAMPLES}): hold the phone still for a few seconds in each of many orientations",
+            still.len()
+        )));
+    }
+    let c = fit_ellipsoid_calibration(
+        &still,
+        SensorKind::Accelerometer,
+        Some(STANDARD_GRAVITY),
+        fitted_on,
+        solver,
+    )?;
+    Ok((c, still))
+}
+
+/// Still windows for the accelerometer calibration: their length, s, and the largest
+/// per-axis standard deviation inside one, m/s².
+pub const STILL_WINDOW_S: f64 = 0.5;
+pub const STILL_MAX_SD: f64 = 0.1;
+/// The fewest still samples an accelerometer calibration is fitted on.
+pub const MIN_STILL_SAMPLES: usize = 50;
+/// Standard gravity, m/s² (the calibrated accelerometer's magnitude at rest).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn coverage_of_directions() {
+        let axes: Vec<Vector3<f64>> = [1.0, -1.0]
+            .iter()
+            .flat_map(|s| (0..3).map(move |k| Vector3::ith(k, *s)))
+            .collect();
+        assert!((direction_coverage(&axes) - 1.0 / 3.0).abs() < 1e-12);
+        let one = vec![Vector3::new(0.0, 0.1, 9.8); 100];
+        assert!(direction_coverage(&one) < 1e-9);
+        // Face up and face down span one axis only.
+        let two = [Vector3::z(), -Vector3::z()];
+        assert!(direction_coverage(&two) < 1e-9);
+    }
 
     /// Points on the ellipsoid y = D m + o from directions spread over the sphere, plus
     /// deterministic noise.

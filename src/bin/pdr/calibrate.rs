@@ -77,26 +77,8 @@ fn go(a: Args) -> pdr::Result<()> {
             )?,
             raw.clone(),
         ),
-        Sensor::Acc => {
-            // Only samples at rest lie on the gravity sphere.
-            let still = calibration::still_accelerometer(&raw, 0.5, 0.1);
-            if still.len() < 50 {
-                return Err(pdr::Error::invalid(
-                    &a.path,
-                    "too few still accelerometer samples: hold the phone still in many orientations (a few seconds each)",
-                ));
-            }
-            (
-                calibration::fit_ellipsoid_calibration(
-                    &still,
-                    SensorKind::Accelerometer,
-                    Some(9.81),
-                    &fitted_on,
-                    a.solver,
-                )?,
-                still,
-            )
-        }
+        // Only samples at rest lie on the gravity sphere.
+        Sensor::Acc => calibration::fit_accelerometer(&raw, &fitted_on, a.solver)?,
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&calib).expect("json"));
