@@ -243,3 +243,39 @@ fn fit_steps_recovers_k_on_synthetic_walks() {
     let mean = f(&v["summary"]["abs_error_pct"]["mean"]);
     assert!(mean < 5.0, "mean |distance error| {mean} %");
 }
+
+/// Simulated stop-and-go walks (pauses in rooms, doors): the `stop-and-go` preset finds the
+/// first steps after standing and the short walks between pauses that the default misses.
+#[test]
+fn stop_and_go_preset_on_simulated_walks() {
+    let dir = tempfile::tempdir().unwrap();
+    for s in ["1", "2"] {
+        let out = dir.path().join(format!("w{s}"));
+        let r = pdr(&["simulate", "--seed", s, "-o", out.to_str().unwrap()]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+    }
+    let recall = |preset: &str| {
+        let v = eval_json(&[
+            "eval",
+            "steps",
+            dir.path().to_str().unwrap(),
+            "--step-preset",
+            preset,
+            "--json",
+        ]);
+        let rs = v["recordings"].as_array().unwrap();
+        let sum = |k: &str| rs.iter().map(|r| f(&r[k])).sum::<f64>();
+        (
+            sum("matched") / sum("truth"),
+            sum("matched") / sum("detected"),
+        )
+    };
+    let (default, _) = recall("default");
+    let (sag, precision) = recall("stop-and-go");
+    // Measured on seeds 1-10: 0.892 by default, 0.996 (precision 0.984) with the preset.
+    assert!(
+        sag >= 0.98 && precision >= 0.95,
+        "stop-and-go recall {sag}, precision {precision}"
+    );
+    assert!(default < sag, "default {default}");
+}

@@ -91,6 +91,18 @@ pub struct DetectorSettings {
     /// periodic: how long a step waits for the periodicity gate, s (the first steps of a
     /// walk are confirmed when the window has seen enough of them).
     pub hold_s: f64,
+    /// periodic: a burst of this many steps in a walking rhythm (intervals 0.3–0.92 s,
+    /// within `burst_ratio` of each other), starting within 2.5 s of walking after at least
+    /// 1 s of standing, counts while the periodicity gate is still closed: the short walks
+    /// between pauses (0 = off).
+    pub burst_steps: usize,
+    /// periodic: the burst's intervals may differ by this factor at most (longest over
+    /// shortest).
+    pub burst_ratio: f64,
+    /// periodic: a peak also counts as walking when the walk detector says so half a
+    /// peak window later (its window trails: at the first step after standing it has not
+    /// seen the step yet).
+    pub walk_lookahead: bool,
 }
 
 impl Default for DetectorSettings {
@@ -135,16 +147,27 @@ impl DetectorSettings {
             merge_gap: 0.6,
             periodicity_min: 0.5,
             hold_s: 3.0,
+            burst_steps: 0,
+            burst_ratio: 1.2,
+            walk_lookahead: false,
         }
     }
 
-    /// `default` (pdr's) or `thesis`.
+    /// `default` (pdr's), `stop-and-go` (the default plus short bursts between pauses and
+    /// the first step after standing) or `thesis`.
     pub fn preset(name: &str) -> Result<Self> {
+        if name == "stop-and-go" {
+            return Ok(DetectorSettings {
+                burst_steps: 3,
+                walk_lookahead: true,
+                ..DetectorSettings::default()
+            });
+        }
         match name {
             "default" | "pdr" => Ok(Self::default()),
             "thesis" => Ok(Self::thesis()),
             _ => Err(Error::Usage(format!(
-                "unknown preset '{name}'; use default or thesis"
+                "unknown preset '{name}'; use default, stop-and-go or thesis"
             ))),
         }
     }

@@ -45,6 +45,36 @@ const PERIOD_RANGE_S: (f64, f64) = (0.25, 1.1);
 /// Step period assumed before the first estimate, s (a typical 110 steps/min).
 const PERIOD_START_S: f64 = 0.55;
 
+/// A burst starts from standing: at least this long without walking before it, s.
+const BURST_STAND_S: f64 = 1.0;
+/// ... and its first step within this long of the walking's onset, s.
+const BURST_ONSET_S: f64 = 2.5;
+/// Step intervals a burst may have, s (cadence 65–200 steps/min).
+const BURST_INTERVAL_S: (f64, f64) = (0.3, 0.92);
+
+fn interval_ok(dt: f64) -> bool {
+    (BURST_INTERVAL_S.0..=BURST_INTERVAL_S.1).contains(&dt)
+}
+
+/// Does an interval continue a burst whose interval was `dt`?
+fn in_rhythm(gap: f64, dt: f64, ratio: f64) -> bool {
+    interval_ok(gap) && gap.max(dt) / gap.min(dt) <= ratio
+}
+
+/// The mean interval of the last `n` peaks when they keep a walking rhythm.
+fn regular_burst(peaks: &VecDeque<Peak>, n: usize, ratio: f64) -> Option<f64> {
+    if n < 2 || peaks.len() < n {
+        return None;
+    }
+    let last: Vec<f64> = peaks.iter().rev().take(n).map(|p| p.t).collect();
+    let dts: Vec<f64> = last.windows(2).map(|w| w[0] - w[1]).collect();
+    let (lo, hi) = dts
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
+    (dts.iter().all(|&d| interval_ok(d)) && hi / lo <= ratio)
+        .then(|| dts.iter().sum::<f64>() / dts.len() as f64)
+}
+
 #[derive(Clone, Debug)]
 pub(crate) struct Periodic {
     fs: f64,
@@ -75,6 +105,17 @@ pub(crate) struct Periodic {
     periodic: bool,
     /// Confirmed peaks waiting for the gate (at most `hold_s` old).
     tentative: VecDeque<Peak>,
+    /// The last peak let through by the burst rule and the burst's step interval, s: later
+    /// peaks at that rhythm continue the burst.
+    burst: Option<(f64, f64)>,
+    burst_steps: usize,
+    burst_ratio: f64,
+    walk_lookahead: bool,
+    /// When the walk detector last turned off, and the last onset of walking after at
+    /// least `BURST_STAND_S` of standing.
+    stood_since: Option<f64>,
+    onset: Option<f64>,
+    was_walking: bool,
     scratch: Vec<f64>,
 }
 
@@ -110,6 +151,13 @@ impl Periodic {
             hold_s: s.hold_s,
             periodic: s.periodicity_min <= 0.0,
             tentative: VecDeque::new(),
+            burst: None,
+            burst_steps: s.burst_steps,
+            burst_ratio: s.burst_ratio,
+            walk_lookahead: s.walk_lookahead,
+            stood_since: None,
+            onset: None,
+            was_walking: false,
             scratch: Vec::with_capacity(acf_cap),
         }
     }
@@ -121,6 +169,17 @@ impl Periodic {
         }
         self.buf.push_back(s);
         self.amplitude.push(s.x);
+        match (self.was_walking, s.walking) {
+            (true, false) => self.stood_since = Some(s.t),
+            (false, true) => {
+                self.onset = self
+                    .stood_since
+                    .filter(|&t| s.t - t >= BURST_STAND_S)
+                    .map(|_| s.t);
+            }
+            _ => {}
+        }
+        self.was_walking = s.walking;
         if self.phase == 0 {
             self.push_acf(s.x, s.walking);
         }
@@ -144,13 +203,38 @@ impl Periodic {
     }
 
     /// Emits a peak while the signal is periodic; otherwise holds it for `hold_s`, in case
-    /// periodicity is confirmed soon (the first steps of a walk), then drops it.
+    /// periodicity is confirmed soon (the first steps of a walk), then drops it. A short
+    /// burst between pauses (three steps, too short for the autocorrelation's window) is let
+    /// through when its own peaks keep a walking rhythm: intervals within the step periods
+    /// and within `burst_ratio` of each other. Handling the phone does not keep a rhythm.
     fn gate(&mut self, p: Peak, now: f64, out: &mut Vec<Peak>) {
         if self.periodic {
+            self.burst = None;
             out.extend(self.tentative.drain(..));
+            out.push(p);
+        } else if let Some((last, dt)) = self.burst
+            && self.tentative.is_empty()
+            && in_rhythm(p.t - last, dt, self.burst_ratio)
+        {
+            self.burst = Some((p.t, dt));
             out.push(p);
         } else {
             self.tentative.push_back(p);
+            // A burst starts from standing (not from the phone being handled while walking,
+            // nor at the recording's start).
+            let from_standing = self.onset.is_some_and(|o| {
+                self.tentative
+                    .iter()
+                    .rev()
+                    .nth(self.burst_steps.saturating_sub(1))
+                    .is_some_and(|first| first.t >= o - 0.5 && first.t - o <= BURST_ONSET_S)
+            });
+            if let Some(dt) = regular_burst(&self.tentative, self.burst_steps, self.burst_ratio)
+                .filter(|_| from_standing)
+            {
+                self.burst = self.tentative.back().map(|q| (q.t, dt));
+                out.extend(self.tentative.drain(..));
+            }
         }
         while self
             .tentative
@@ -195,8 +279,13 @@ impl Periodic {
                     .map(|v| v.x)
                     .fold(f64::INFINITY, f64::min);
         }
-        if local && s.walking && prominence > threshold {
-            let h = half as usize;
+        // The walk detector's window trails: at the first step after standing it has not
+        // yet seen the step. The peak check looks `half` ahead anyway, so the walking flag
+        // there counts too (a window nearer to centred on the peak).
+        let h = half as usize;
+        let walking =
+            s.walking || (self.walk_lookahead && self.buf.get(i + h).is_some_and(|v| v.walking));
+        if local && walking && prominence > threshold {
             let before = self.buf.range(i.saturating_sub(h)..i).all(|v| v.x < s.x);
             let after = self.buf.range(i + 1..=i + h).all(|v| v.x <= s.x);
             if before && after {
