@@ -202,8 +202,16 @@ impl StepsAndHeadings {
             }
             let e = f.step(l, heading, grid);
             particle_steps += f.particles().len();
-            let n = f.particles().len().max(1) as f64;
-            let offset = f.particles().iter().map(|p| p.offset).sum::<f64>() / n;
+            // The cloud's heading offset: the weighted circular mean (killed particles,
+            // weight 0, do not count).
+            let (so, co) = f.particles().iter().fold((0.0, 0.0), |(s, c), p| {
+                (s + p.w * p.sin_off, c + p.w * p.cos_off)
+            });
+            let offset = if so == 0.0 && co == 0.0 {
+                0.0
+            } else {
+                so.atan2(co)
+            };
             out.push(point(s.t.max(t0), heading + offset, &e));
             smoothed.extend(f.take_smoothed());
             if input.snapshot > 0 {

@@ -46,7 +46,10 @@ pub fn detect(
 ) -> Result<Detected> {
     let mut notes = Vec::new();
     let mut events = Vec::new();
-    let phone = &rec.devices[0];
+    let phone = rec
+        .devices
+        .first()
+        .ok_or_else(|| crate::Error::invalid(&rec.source, "has no devices"))?;
     let acc = rec.require(SensorKind::Accelerometer)?;
     // Turns from the step headings.
     let mut turns = TurnDetector::default();

@@ -8,7 +8,7 @@
 //! Peak pickers (`method`):
 //! - `salvi`: the windowed peak detector of Salvi et al. (2018) as the thesis ran it
 //!   (Gaussian smoothing, mean-difference score, running-statistics threshold, 200 ms
-//!   minimum interval); see [`super::salvi`]. `--preset thesis` is exactly that pipeline.
+//!   minimum interval); see [`super::salvi`]. The `thesis` preset is exactly that pipeline.
 //! - `periodic` (pdr's default): peaks judged against the walker's step period from the
 //!   autocorrelation, with an adaptive prominence threshold; see [`super::periodic`].
 //!
