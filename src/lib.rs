@@ -17,6 +17,8 @@
 //! # Ok::<(), pdr::Error>(())
 //! ```
 
+#![forbid(unsafe_code)]
+
 pub mod attitude;
 pub mod config;
 pub mod error;

@@ -525,3 +525,28 @@ fn a_calibration_the_recording_cannot_support_is_refused() {
     let c = common::f(&v["coverage"]);
     assert!((0.1..=1.0 / 3.0).contains(&c), "coverage {c}");
 }
+
+#[test]
+fn track_plots_without_a_map_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("shs.svg");
+    let rec = fixture("attitude/Thibaud_Nexus5_NoDist_Texting");
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--no-map",
+        "--plot",
+        svg.to_str().unwrap(),
+        "-o",
+        "-",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    // Measured: 1.62 m at the 40 later motion-capture positions.
+    assert!(
+        plot.contains("on a blank metric grid: mean error step-and-heading 1.62 m at 40 waypoints"),
+        "{}",
+        &plot[..plot.len().min(400)]
+    );
+    assert!(!plot.contains("particle filter"));
+}

@@ -57,6 +57,36 @@ pub struct FloorMap {
     pub geo: Option<super::vector::GeoRef>,
 }
 
+impl FloorMap {
+    /// A blank map (every cell free, 1 m cells) spanning `points` plus `margin_m`: the
+    /// metric canvas a trajectory without a floor plan is drawn on.
+    pub fn blank(points: &[[f64; 2]], margin_m: f64) -> FloorMap {
+        let (mut x0, mut y0, mut x1, mut y1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for p in points
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        let (x0, y0) = ((x0 - margin_m).floor(), (y0 - margin_m).floor());
+        // Bounded: a runaway path does not allocate a huge canvas.
+        let cols = ((x1 + margin_m - x0).ceil().max(1.0) as usize).min(20_000);
+        let rows = ((y1 + margin_m - y0).ceil().max(1.0) as usize).min(20_000);
+        let mut grid = Grid::new(cols, rows, 1.0);
+        grid.origin = [x0, y0];
+        FloorMap {
+            name: "a blank metric grid".into(),
+            source: PathBuf::new(),
+            grid,
+            landmarks: Vec::new(),
+            geo: None,
+        }
+    }
+}
+
 /// Loads a map spec (TOML) or an ILC floor folder.
 pub fn load(path: &Path) -> Result<FloorMap> {
     if path.is_dir() {

@@ -190,8 +190,14 @@ pub fn plot_trajectories(
     let mut wps: Vec<(f64, [f64; 2])> = waypoints.iter().map(|w| (w.t, [w.x, w.y])).collect();
     wps.sort_by(|a, b| a.0.total_cmp(&b.0));
     let wps: Vec<[f64; 2]> = wps.into_iter().map(|w| w.1).collect();
-    // The walk's ends: the truth's when there is one, else the filter's.
-    let ends = if wps.len() >= 2 { &wps } else { &filter };
+    // The walk's ends: the truth's when there is one, else the filter's (or the SHS's).
+    let ends = if wps.len() >= 2 {
+        &wps
+    } else if filter.is_empty() {
+        &shs
+    } else {
+        &filter
+    };
     let start: Vec<[f64; 2]> = ends.first().copied().into_iter().collect();
     let end: Vec<[f64; 2]> = ends.last().copied().into_iter().collect();
     let mut ov = vec![Overlay {
@@ -217,13 +223,15 @@ pub fn plot_trajectories(
             size: 4,
         });
     }
-    ov.push(Overlay {
-        label: "particle filter",
-        points: &filter,
-        color: RGBColor(31, 119, 180),
-        line: true,
-        size: 0,
-    });
+    if !filter.is_empty() {
+        ov.push(Overlay {
+            label: "particle filter",
+            points: &filter,
+            color: RGBColor(31, 119, 180),
+            line: true,
+            size: 0,
+        });
+    }
     ov.push(Overlay {
         label: "start",
         points: &start,
@@ -259,12 +267,20 @@ pub fn trajectory_title(
                     .map(|e| e.error_m),
             )
         };
-        t.push_str(&format!(
-            ": mean error particle filter {:.2} m, step-and-heading {:.2} m at {} waypoints",
-            mean(filter),
-            mean(shs),
-            waypoints.len() - 1
-        ));
+        if filter.is_empty() {
+            t.push_str(&format!(
+                ": mean error step-and-heading {:.2} m at {} waypoints",
+                mean(shs),
+                waypoints.len() - 1
+            ));
+        } else {
+            t.push_str(&format!(
+                ": mean error particle filter {:.2} m, step-and-heading {:.2} m at {} waypoints",
+                mean(filter),
+                mean(shs),
+                waypoints.len() - 1
+            ));
+        }
     }
     t
 }

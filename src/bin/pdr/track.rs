@@ -257,8 +257,8 @@ pub struct Args {
     #[arg(long, value_name = "csv|tum|geojson")]
     pub output_format: Option<OutputFormat>,
     /// Draw the trajectories (filter, SHS) and the ground-truth waypoints on the floor plan
-    /// to SVG (needs --map).
-    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path, requires = "map")]
+    /// to SVG (without a map: the step-and-heading path on a blank metric canvas).
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
     pub plot: Option<PathBuf>,
 }
 
@@ -276,16 +276,30 @@ fn go(a: Args) -> pdr::Result<()> {
     let shs = sh.dead_reckon(shs_start, t0);
     let mut geo = None;
     let rows: Vec<TrajectoryRow> = match &a.opts.map {
-        None => shs
-            .iter()
-            .map(|p| TrajectoryRow {
-                t: p.t,
-                x: p.x,
-                y: p.y,
-                heading: p.heading,
-                std: None,
-            })
-            .collect(),
+        None => {
+            if let Some(out) = &a.plot {
+                // No plan: the path and the truth on a blank metric canvas.
+                let wps = rec.truth.waypoints.as_deref().unwrap_or(&[]);
+                let pts: Vec<[f64; 2]> = shs
+                    .iter()
+                    .map(|p| [p.x, p.y])
+                    .chain(wps.iter().map(|w| [w.x, w.y]))
+                    .collect();
+                let blank = pdr::map::FloorMap::blank(&pts, 10.0);
+                let title = pdr::report::trajectory_title(&rec.name, &blank, &shs, &[], wps);
+                pdr::report::plot_trajectories(out, &blank, &shs, &[], wps, &title)?;
+                eprintln!("plot written to {}", out.display());
+            }
+            shs.iter()
+                .map(|p| TrajectoryRow {
+                    t: p.t,
+                    x: p.x,
+                    y: p.y,
+                    heading: p.heading,
+                    std: None,
+                })
+                .collect()
+        }
         Some(spec) => {
             let map = pipeline::map_for(&rec, spec)?;
             if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
