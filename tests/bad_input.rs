@@ -426,3 +426,31 @@ fn simulate_events_and_outputs_report_bad_input() {
         r.stdout
     );
 }
+
+/// A time gap costs nothing (issue 17, item 1): rows at 0, 0.01 s, then 10⁶ s made the
+/// resampler fill the gap sample by sample (10 s and 1.6 GB for `pdr steps`); now the gap
+/// is a break and every command finishes at once.
+#[test]
+fn a_huge_time_gap_is_a_break() {
+    let c = Case::new();
+    let p = c.write(
+        "gap.csv",
+        b"t,ax,ay,az,gx,gy,gz,mx,my,mz\n0.00,0,0,9.8,0,0,0,20,0,-40\n0.01,0,0,9.8,0,0,0,20,0,-40\n1000000,0,0,9.8,0,0,0,20,0,-40\n1000000.01,0,0,9.8,0,0,0,20,0,-40\n",
+    );
+    let p = p.to_str().unwrap();
+    for cmd in [
+        vec!["steps", p, "-o", "-"],
+        vec!["attitude", p, "-o", "-"],
+        vec!["track", p, "--no-map", "--start", "0,0", "-o", "-"],
+        vec!["events", p, "-o", "-"],
+    ] {
+        let t = std::time::Instant::now();
+        let r = pdr(&cmd);
+        assert_eq!(r.code, 0, "{cmd:?}: {}", r.stderr);
+        assert!(
+            t.elapsed().as_secs_f64() < 3.0,
+            "{cmd:?} took {:?}",
+            t.elapsed()
+        );
+    }
+}

@@ -4,7 +4,13 @@
 //! first input timestamp (`t0 + k / rate`), so outputs stay on the recording's clock.
 //! Samples with equal timestamps are averaged; a sample earlier than the previous one is
 //! dropped and counted (readers already reject such files, so this only guards misuse).
-//! Gaps are bridged linearly; callers that care look at [`Resampler::largest_gap`].
+//! Gaps up to [`MAX_BRIDGE_S`] are bridged linearly; a longer gap (a logger paused, a
+//! corrupt timestamp) is a break: the grid restarts at the sample after it instead of
+//! filling the gap sample by sample, so a gap costs nothing, however long. Callers that care
+//! look at [`Resampler::largest_gap`] and [`Resampler::breaks`].
+
+/// The longest gap bridged by interpolation, s.
+pub const MAX_BRIDGE_S: f64 = 5.0;
 
 /// Streaming linear resampler for `N`-dimensional samples.
 #[derive(Clone, Debug)]
@@ -16,6 +22,7 @@ pub struct Resampler<const N: usize> {
     prev: Option<(f64, [f64; N], u32)>,
     dropped: usize,
     largest_gap: f64,
+    breaks: usize,
 }
 
 impl<const N: usize> Resampler<N> {
@@ -32,6 +39,7 @@ impl<const N: usize> Resampler<N> {
             prev: None,
             dropped: 0,
             largest_gap: 0.0,
+            breaks: 0,
         }
     }
 
@@ -60,6 +68,16 @@ impl<const N: usize> Resampler<N> {
             return;
         }
         self.largest_gap = self.largest_gap.max(t - tp);
+        if t - tp > MAX_BRIDGE_S {
+            // A break: flush the grid point at the last sample if it falls there, then
+            // restart the grid at this sample.
+            self.finish(out);
+            self.breaks += 1;
+            self.t0 = Some(t);
+            self.k = 0;
+            self.prev = Some((t, x, 1));
+            return;
+        }
         loop {
             let g = self.grid(self.k);
             if g >= t {
@@ -96,6 +114,11 @@ impl<const N: usize> Resampler<N> {
     pub fn largest_gap(&self) -> f64 {
         self.largest_gap
     }
+
+    /// Gaps longer than [`MAX_BRIDGE_S`] that restarted the grid.
+    pub fn breaks(&self) -> usize {
+        self.breaks
+    }
 }
 
 /// Batch helper: resamples `(t, x)` to `rate_hz`.
@@ -114,6 +137,29 @@ pub fn resample<const N: usize>(t: &[f64], x: &[[f64; N]], rate_hz: f64) -> Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_gap_is_a_break_not_a_fill() {
+        let mut r = Resampler::<1>::new(100.0);
+        let mut out = Vec::new();
+        for t in [0.0, 0.01, 0.02, 1.0e6, 1.0e6 + 0.01, 1.0e6 + 0.02] {
+            r.push(t, [t], &mut out);
+        }
+        r.finish(&mut out);
+        // 3 grid points before the gap, 3 after; none inside it.
+        assert_eq!(out.len(), 6, "{out:?}");
+        assert_eq!(r.breaks(), 1);
+        assert!((out[3].0 - 1.0e6).abs() < 1e-9);
+        // A short gap is bridged as before.
+        let mut r = Resampler::<1>::new(100.0);
+        let mut out = Vec::new();
+        for t in [0.0, 1.0] {
+            r.push(t, [t], &mut out);
+        }
+        r.finish(&mut out);
+        assert_eq!(out.len(), 101);
+        assert_eq!(r.breaks(), 0);
+    }
 
     #[test]
     fn linear_signal_is_reproduced_on_the_grid() {
