@@ -301,17 +301,8 @@ impl FilterRun {
 
 /// The recording's first waypoint (position and time), for `--start first-waypoint`.
 pub fn first_waypoint(rec: &Recording) -> Result<([f64; 2], f64)> {
-    rec.truth
-        .waypoints
-        .as_ref()
-        .and_then(|w| w.first())
-        .map(|w| ([w.x, w.y], w.t))
-        .ok_or_else(|| {
-            Error::invalid(
-                &rec.source,
-                "has no waypoints or positions to start from; give the start as x,y",
-            )
-        })
+    let r = crate::filter::StartSpec::FirstWaypoint.resolve(rec)?;
+    Ok((r.point, r.t0))
 }
 
 /// The filter's trajectory: one point at the start, then one per step with its spread.
