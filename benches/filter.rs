@@ -24,8 +24,7 @@ fn filter(c: &mut Criterion) {
     let steps: Vec<(f64, f64)> = sh
         .steps
         .iter()
-        .zip(&sh.headings)
-        .filter_map(|(s, h)| Some((s.length_m?, (*h)?)))
+        .filter_map(|s| Some((s.length_m?, s.heading?)))
         .collect();
     let particles = 5000;
     let mut g = c.benchmark_group("particle_filter");

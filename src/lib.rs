@@ -27,13 +27,16 @@ pub mod filter;
 pub mod io;
 pub mod map;
 pub mod pipeline;
+pub mod pose;
 pub mod recording;
 pub mod signal;
 pub mod sim;
 pub mod summary;
+pub mod tracker;
 
 pub use error::{Error, Result};
 pub use io::Format;
+pub use pose::{Pose, Trajectory};
 pub use recording::{
     Device, Event, GroundTruth, Metadata, PoseSample, Recording, SensorKind, Stream, Waypoint,
 };

@@ -1,16 +1,21 @@
 //! The whole chain for one recording, as the commands run it: steps → lengths → attitude →
 //! headings → step-and-heading trajectory.
 
+use std::sync::Arc;
+
 use nalgebra::UnitQuaternion;
 use serde::{Deserialize, Serialize};
 
-use crate::attitude::{self, Calibration, EkfSettings, quat};
+use crate::attitude::{self, Calibration, EkfSettings};
 use crate::error::{Error, Result};
 use crate::events::Event;
-use crate::filter::{TrackPoint, dead_reckon};
-use crate::recording::{Recording, SensorKind};
-use crate::steps::heading::{HeadingMethod, forward_hint, step_headings};
-use crate::steps::{DetectorSettings, LengthModel, Profile, Step, detect_steps};
+use crate::filter::{FilterSummary, MapFilter, Smoothing, dead_reckon};
+use crate::map::FloorMap;
+use crate::pose::{Pose, Trajectory};
+use crate::recording::{Recording, SensorKind, Stream};
+use crate::steps::heading::HeadingMethod;
+use crate::steps::{DetectorSettings, LengthModel, Profile, Step};
+use crate::tracker::{Tracker, TrackerSetup, Update};
 
 /// Where headings come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -79,176 +84,145 @@ impl Default for Options {
     }
 }
 
-/// Steps with lengths and one heading per step.
+/// Steps with lengths and headings, and the attitude they came from.
 pub struct StepsAndHeadings {
+    /// Each with its length and heading where known.
     pub steps: Vec<Step>,
-    pub headings: Vec<Option<f64>>,
     pub notes: Vec<String>,
     /// The attitude the headings came from (body → map-north ENU), for reports.
     pub attitude_t: Vec<f64>,
     pub attitude_q: Vec<UnitQuaternion<f64>>,
 }
 
-pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
-    let mut steps = detect_steps(rec, &o.detector)?;
-    let person = rec.meta.extra.get("person").map(String::as_str);
-    o.profile
-        .apply(&mut steps, o.height_m.or(rec.meta.person_height_m), person)?;
-    let corr = quat::about_up(-o.declination_deg.to_radians());
-    let mut notes = Vec::new();
-    let (t_att, q_att): (Vec<f64>, Vec<UnitQuaternion<f64>>) = match o.heading_source {
+/// The tracker's setup for a recording: `o`, and what the recording says about its walker
+/// (height, name, carrying mode).
+pub fn setup_for(rec: &Recording, o: &Options) -> TrackerSetup {
+    TrackerSetup {
+        options: o.clone(),
+        height_m: rec.meta.person_height_m,
+        person: rec.meta.extra.get("person").cloned(),
+        carrying_mode: rec.meta.carrying_mode.clone(),
+        ..Default::default()
+    }
+}
+
+/// Feeds a recording's streams to `tracker` in time order (at equal times gyroscope,
+/// accelerometer, magnetometer), one sample at a time as an app would, and finishes it;
+/// returns every update. The streams are those the attitude filter takes (see
+/// [`attitude::run::select`]; the tracker applies the calibrations), or with the rotation
+/// vector as the heading source the accelerometer and the rotation vector. Also returns
+/// which streams were used.
+pub fn replay(
+    rec: &Recording,
+    o: &Options,
+    tracker: &mut Tracker,
+) -> Result<(Vec<Update>, Vec<String>)> {
+    let (streams, notes): (Vec<(usize, &Stream)>, Vec<String>);
+    let selected;
+    match o.heading_source {
         HeadingSource::Ekf => {
-            let inputs = attitude::inputs(rec, &o.calibs)?;
-            notes.extend(inputs.notes.iter().cloned());
-            let tr = attitude::estimate(&inputs, &o.ekf)?;
-            (tr.t, tr.q.iter().map(|q| corr * q).collect())
+            selected = attitude::run::select(rec, &o.calibs)?;
+            streams = vec![(0, &selected.gyro), (1, &selected.acc), (2, &selected.mag)];
+            notes = selected.notes.clone();
         }
         HeadingSource::RotationVector => {
-            let s = rec.require(SensorKind::RotationVector)?;
-            let q = (0..s.len())
-                .map(|i| {
-                    let r = s.row(i);
-                    corr * UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        r[0], r[1], r[2], r[3],
-                    ))
-                })
-                .collect();
-            notes.push("headings from the rotation vector".into());
-            (s.t.clone(), q)
+            let acc = rec.require(SensorKind::Accelerometer)?;
+            let rv = rec.require(SensorKind::RotationVector)?;
+            streams = vec![(1, acc), (3, rv)];
+            notes = vec!["headings from the rotation vector".into()];
         }
-    };
-    let mode = rec.meta.carrying_mode.as_deref();
-    let method = o.heading_method.resolve(mode);
-    let acc = rec.require(SensorKind::Accelerometer)?;
-    let headings = step_headings(&steps, &t_att, &q_att, acc, method, forward_hint(mode))?;
-    Ok(StepsAndHeadings {
-        steps,
-        headings,
+    }
+    let mut next = vec![0usize; streams.len()];
+    let mut out = Vec::new();
+    loop {
+        // The stream whose next sample is earliest; ties go to the lower sensor index.
+        let mut best: Option<(f64, usize)> = None;
+        for (j, (_, s)) in streams.iter().enumerate() {
+            if let Some(&t) = s.t.get(next[j])
+                && best.is_none_or(|(bt, _)| t < bt)
+            {
+                best = Some((t, j));
+            }
+        }
+        let Some((t, j)) = best else { break };
+        let (sensor, s) = streams[j];
+        let r = s.row(next[j]);
+        next[j] += 1;
+        out.extend(match sensor {
+            0 => tracker.push_gyro(t, [r[0], r[1], r[2]]),
+            1 => tracker.push_accel(t, [r[0], r[1], r[2]]),
+            2 => tracker.push_mag(t, [r[0], r[1], r[2]]),
+            _ => tracker.push_rotation(t, [r[0], r[1], r[2], r[3]]),
+        });
+    }
+    out.extend(tracker.finish()?);
+    Ok((out, notes))
+}
+
+pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
+    let mut setup = setup_for(rec, o);
+    setup.attitude_updates = true;
+    let mut tracker = Tracker::new(setup)?;
+    let (updates, notes) = replay(rec, o, &mut tracker)?;
+    let mut out = StepsAndHeadings {
+        steps: Vec::new(),
         notes,
-        attitude_t: t_att,
-        attitude_q: q_att,
-    })
+        attitude_t: Vec::new(),
+        attitude_q: Vec::new(),
+    };
+    for u in updates {
+        match u {
+            Update::Step(s) => out.steps.push(s),
+            Update::Attitude(t, q) => {
+                out.attitude_t.push(t);
+                out.attitude_q.push(q);
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
 }
 
 impl StepsAndHeadings {
     /// The step-and-heading trajectory from `start` at `t0`.
-    pub fn dead_reckon(&self, start: [f64; 2], t0: f64) -> Vec<TrackPoint> {
-        dead_reckon(start, t0, &self.steps, &self.headings)
+    pub fn dead_reckon(&self, start: [f64; 2], t0: f64) -> Vec<Pose> {
+        dead_reckon(start, t0, &self.steps)
     }
 
     /// The map-aided particle filter over these steps: its estimate after each step and,
     /// when `pf.smoothing` asks for one, the smoothed trajectory. `events` (in time order)
     /// reweight the cloud by the `landmarks` of their type when they happen.
     pub fn filter(&self, input: &FilterInput) -> Result<FilterRun> {
-        let (grid, pf) = (input.grid, input.pf);
-        let t0 = input.t0;
-        let first_heading = self
-            .headings
-            .iter()
-            .flatten()
-            .next()
-            .copied()
-            .unwrap_or(0.0);
-        let mut f =
-            crate::filter::ParticleFilter::start(pf.clone(), &input.start, first_heading, grid)?;
-        let e0 = f.current();
-        let first = FilterPoint {
-            t: t0,
-            x: e0.x,
-            y: e0.y,
-            heading: first_heading,
-            std_x: e0.std_x,
-            std_y: e0.std_y,
-        };
-        let mut out = vec![first];
-        let mut heading = first_heading;
-        let mut smoothed = Vec::new();
-        let point = |t: f64, heading: f64, e: &crate::filter::Estimate| FilterPoint {
-            t,
-            x: e.x,
-            y: e.y,
-            heading,
-            std_x: e.std_x,
-            std_y: e.std_y,
-        };
-        let mut particle_steps = 0usize;
-        let mut snapshots: Vec<Vec<[f32; 2]>> = Vec::new();
-        let mut events = input.events.iter().peekable();
-        let (mut used, mut ignored) = (0, Vec::new());
-        let mut apply = |f: &mut crate::filter::ParticleFilter, e: &Event| {
-            let points = crate::map::landmarks::of_kind(input.landmarks, &e.kind);
-            if points.is_empty() {
-                ignored.push(format!(
-                    "{:.2} s {}: no landmark of that type on the map",
-                    e.t, e.kind
-                ));
-            } else if f.landmark(&points, e.confidence) {
-                used += 1;
-            } else {
-                ignored.push(format!(
-                    "{:.2} s {}: no particle near any {}",
-                    e.t, e.kind, e.kind
-                ));
-            }
-        };
-        for (s, h) in self.steps.iter().zip(&self.headings) {
-            if let Some(h) = h {
-                heading = *h;
-            }
-            let Some(l) = s.length_m else { continue };
-            // Events that happened before this step's end reweight the cloud first.
-            while let Some(e) = events.next_if(|e| e.t <= s.t) {
-                apply(&mut f, e);
-            }
-            let e = f.step(l, heading, grid);
-            particle_steps += f.particles().len();
-            // The cloud's heading offset: the weighted circular mean (killed particles,
-            // weight 0, do not count).
-            let (so, co) = f.particles().iter().fold((0.0, 0.0), |(s, c), p| {
-                (s + p.w * p.sin_off, c + p.w * p.cos_off)
-            });
-            let offset = if so == 0.0 && co == 0.0 {
-                0.0
-            } else {
-                so.atan2(co)
-            };
-            out.push(point(s.t.max(t0), heading + offset, &e));
-            smoothed.extend(f.take_smoothed());
-            if input.snapshot > 0 {
-                let ps = f.particles();
-                let every = ps.len().div_ceil(input.snapshot).max(1);
-                snapshots.push(
-                    ps.iter()
-                        .step_by(every)
-                        .map(|p| [p.x as f32, p.y as f32])
-                        .collect(),
-                );
-            }
+        let first_heading = self.steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
+        let (f, first) = MapFilter::new(
+            input.pf.clone(),
+            &input.start,
+            input.t0,
+            first_heading,
+            input.map.clone(),
+            input.landmarks.to_vec(),
+        )?;
+        let mut f = f.with_snapshots(input.snapshot);
+        for e in input.events {
+            f.push_event(e.clone());
         }
-        for e in events {
-            apply(&mut f, e);
+        let mut track = vec![first];
+        let mut smoothed = vec![first];
+        let mut snapshots = Vec::new();
+        for s in &self.steps {
+            if let Some(p) = f.step(s) {
+                track.push(p);
+                if input.snapshot > 0 {
+                    snapshots.push(f.particles());
+                }
+                smoothed.extend(f.take_smoothed());
+            }
         }
         smoothed.extend(f.finish());
-        let smoothed = (pf.smoothing != crate::filter::Smoothing::Off).then(|| {
-            std::iter::once(first)
-                .chain(smoothed.iter().filter_map(|(k, e)| {
-                    // Step k of the filter is point k + 1 of its track.
-                    out.get(k + 1).map(|p| point(p.t, p.heading, e))
-                }))
-                .collect()
-        });
-        let (offset_deg, scale) = f.unknowns();
-        let mean_particles = particle_steps as f64 / (out.len() - 1).max(1) as f64;
         Ok(FilterRun {
-            track: out,
-            smoothed,
-            recoveries: f.recoveries(),
-            wall_passes: f.wall_passes(),
-            offset_deg,
-            scale,
-            events_used: used,
-            events_ignored: ignored,
-            mean_particles,
+            track,
+            smoothed: (input.pf.smoothing != Smoothing::Off).then_some(smoothed),
+            summary: f.summary(),
             snapshots,
         })
     }
@@ -259,7 +233,8 @@ pub struct FilterInput<'a> {
     pub start: crate::filter::Start,
     /// Time of the start, s.
     pub t0: f64,
-    pub grid: &'a crate::map::Grid,
+    pub map: Arc<FloorMap>,
+    /// The landmarks events are matched to (the map's own and any extra).
     pub landmarks: &'a [crate::map::Landmark],
     pub events: &'a [Event],
     pub pf: &'a crate::filter::PfSettings,
@@ -270,31 +245,19 @@ pub struct FilterInput<'a> {
 /// What [`StepsAndHeadings::filter`] produced.
 #[derive(Clone, Debug)]
 pub struct FilterRun {
-    /// The filter's estimate: the start, then one point per step.
-    pub track: Vec<FilterPoint>,
-    /// The smoothed trajectory, same points, when smoothing was asked for.
-    pub smoothed: Option<Vec<FilterPoint>>,
-    /// How often every particle died and the cloud was re-seeded.
-    pub recoveries: usize,
-    /// How many steps the whole cloud crossed a wall and was let through.
-    pub wall_passes: usize,
-    /// The per-walk unknowns at the end (weighted mean, sd): heading offset in degrees
-    /// (added to the measured heading) and step-length scale.
-    pub offset_deg: [f64; 2],
-    pub scale: [f64; 2],
-    /// Landmark events that reweighted the cloud, and those that did not (with why).
-    pub events_used: usize,
-    pub events_ignored: Vec<String>,
-    /// Particles per step, on average (less than the maximum with KLD-sampling).
-    pub mean_particles: f64,
-    /// Per step (point k + 1 of `track`), a subsample of the particles' positions, when
+    /// The filter's estimate: the start, then one pose per step with a length.
+    pub track: Trajectory,
+    /// The smoothed trajectory, same times, when smoothing was asked for.
+    pub smoothed: Option<Trajectory>,
+    pub summary: FilterSummary,
+    /// Per step (pose k + 1 of `track`), a subsample of the particles' positions, when
     /// asked for.
     pub snapshots: Vec<Vec<[f32; 2]>>,
 }
 
 impl FilterRun {
     /// The smoothed trajectory when there is one, else the filter's.
-    pub fn best(&self) -> &[FilterPoint] {
+    pub fn best(&self) -> &[Pose] {
         self.smoothed.as_deref().unwrap_or(&self.track)
     }
 }
@@ -303,30 +266,6 @@ impl FilterRun {
 pub fn first_waypoint(rec: &Recording) -> Result<([f64; 2], f64)> {
     let r = crate::filter::StartSpec::FirstWaypoint.resolve(rec)?;
     Ok((r.point, r.t0))
-}
-
-/// The filter's trajectory: one point at the start, then one per step with its spread.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FilterPoint {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    /// Heading of the step (measured heading plus the cloud's mean offset), rad.
-    pub heading: f64,
-    pub std_x: f64,
-    pub std_y: f64,
-}
-
-impl FilterPoint {
-    /// The position and heading alone, for scoring and drawing like any trajectory.
-    pub fn track_point(&self) -> TrackPoint {
-        TrackPoint {
-            t: self.t,
-            x: self.x,
-            y: self.y,
-            heading: self.heading,
-        }
-    }
 }
 
 /// Where the map of a recording is: `spec`, or with `auto` the recording folder's own

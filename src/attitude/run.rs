@@ -93,6 +93,24 @@ fn platform(rec: &Recording, cal: SensorKind, uncal: SensorKind) -> Result<(Stre
 /// Chooses and corrects the streams: a calibration for a sensor (from `pdr calibrate`)
 /// replaces the platform's correction of that sensor.
 pub fn inputs(rec: &Recording, calibs: &[Calibration]) -> Result<Inputs> {
+    let mut i = select(rec, calibs)?;
+    for (kind, s) in [
+        (SensorKind::Gyroscope, &mut i.gyro),
+        (SensorKind::Magnetometer, &mut i.mag),
+        (SensorKind::Accelerometer, &mut i.acc),
+    ] {
+        // The first calibration of a sensor counts (as in `select`).
+        if let Some(c) = calibs.iter().find(|c| c.sensor == kind) {
+            *s = c.apply_stream(s);
+        }
+    }
+    Ok(i)
+}
+
+/// The streams [`inputs`] corrects, before the calibrations: for a sensor with a
+/// calibration its raw stream ([`raw_stream`]), else the platform-corrected one. A
+/// streaming consumer (the [`crate::tracker::Tracker`]) applies the calibrations per sample.
+pub fn select(rec: &Recording, calibs: &[Calibration]) -> Result<Inputs> {
     let mut notes = Vec::new();
     let mut pick = |kind: SensorKind, cal: SensorKind, uncal: SensorKind| -> Result<Stream> {
         if let Some(c) = calibs.iter().find(|c| c.sensor == kind) {
@@ -103,7 +121,7 @@ pub fn inputs(rec: &Recording, calibs: &[Calibration]) -> Result<Inputs> {
                 source.name(),
                 c.fitted_on
             ));
-            return Ok(c.apply_stream(&raw));
+            return Ok(raw);
         }
         let (s, note) = platform(rec, cal, uncal)?;
         notes.push(format!("{}: {note}", kind.name()));

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::filter::shs::{TrackPoint, position_at};
+use crate::pose::{Pose, position_at};
 use crate::recording::Waypoint;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -15,7 +15,7 @@ pub struct WaypointError {
     pub walked_m: f64,
 }
 
-pub fn waypoint_errors(track: &[TrackPoint], waypoints: &[Waypoint]) -> Vec<WaypointError> {
+pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointError> {
     let mut out = Vec::new();
     let mut walked = 0.0;
     for k in 1..waypoints.len() {

@@ -40,7 +40,6 @@ pub struct Detected {
 pub fn detect(
     rec: &Recording,
     steps: &[Step],
-    headings: &[Option<f64>],
     clock: WatchClock,
     wrist: Wrist,
 ) -> Result<Detected> {
@@ -53,9 +52,9 @@ pub fn detect(
     let acc = rec.require(SensorKind::Accelerometer)?;
     // Turns from the step headings.
     let mut turns = TurnDetector::default();
-    for (s, h) in steps.iter().zip(headings) {
-        if let Some(h) = h {
-            events.extend(turns.push(s.t, *h));
+    for s in steps {
+        if let Some(h) = s.heading {
+            events.extend(turns.push(s.t, h));
         }
     }
     // The wrist's gyroscope on the phone's clock.

@@ -1,12 +1,14 @@
 //! Position estimation per step: [`shs`], the step-and-heading system (dead reckoning; the
 //! particle filter's motion model without a map), and the map-aided [`particle`] filter.
 
+pub mod map_filter;
 pub mod particle;
 pub mod shs;
 pub mod smoother;
 pub mod start;
 
+pub use map_filter::{FilterSummary, MapFilter};
 pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings, Start};
-pub use shs::{TrackPoint, dead_reckon};
+pub use shs::dead_reckon;
 pub use smoother::Smoothing;
 pub use start::{ResolvedStart, StartSpec, check_on_map, check_start};

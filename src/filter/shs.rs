@@ -2,97 +2,53 @@
 //! (azimuth, clockwise from north), `x += l·sin θ`, `y += l·cos θ` in a map frame with x
 //! east and y north (the thesis writes the same with θ measured from the x axis).
 
-use serde::Serialize;
-
+use crate::pose::Pose;
 use crate::steps::Step;
-
-/// The position after a step, in the map's metres.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct TrackPoint {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    /// Azimuth of the step, rad, clockwise from north.
-    pub heading: f64,
-}
 
 /// The trajectory from `start` (at time `t0`): one point at the start, then one per step.
 /// A step without a length (the first after a pause) does not move; a step without a
 /// heading keeps the previous one.
-pub fn dead_reckon(
-    start: [f64; 2],
-    t0: f64,
-    steps: &[Step],
-    headings: &[Option<f64>],
-) -> Vec<TrackPoint> {
+pub fn dead_reckon(start: [f64; 2], t0: f64, steps: &[Step]) -> Vec<Pose> {
     let mut out = Vec::with_capacity(steps.len() + 1);
     let (mut x, mut y) = (start[0], start[1]);
-    let mut heading = headings.iter().flatten().next().copied().unwrap_or(0.0);
-    out.push(TrackPoint {
-        t: t0,
-        x,
-        y,
-        heading,
-    });
-    for (s, h) in steps.iter().zip(headings) {
-        if let Some(h) = h {
-            heading = *h;
+    let mut heading = steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
+    out.push(Pose::new(t0, x, y, heading));
+    for s in steps {
+        if let Some(h) = s.heading {
+            heading = h;
         }
         if let Some(l) = s.length_m {
             x += l * heading.sin();
             y += l * heading.cos();
         }
-        out.push(TrackPoint {
-            t: s.t.max(t0),
-            x,
-            y,
-            heading,
-        });
+        out.push(Pose::new(s.t.max(t0), x, y, heading));
     }
     out
-}
-
-/// The position at `t` by linear interpolation between track points (held before the first
-/// and after the last).
-pub fn position_at(track: &[TrackPoint], t: f64) -> Option<[f64; 2]> {
-    let first = track.first()?;
-    if t <= first.t {
-        return Some([first.x, first.y]);
-    }
-    let i = track.partition_point(|p| p.t < t);
-    if i >= track.len() {
-        let l = track.last()?;
-        return Some([l.x, l.y]);
-    }
-    let (a, b) = (&track[i - 1], &track[i]);
-    let f = if b.t > a.t {
-        (t - a.t) / (b.t - a.t)
-    } else {
-        1.0
-    };
-    Some([a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)])
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pose::position_at;
 
-    fn step(t: f64, l: Option<f64>) -> Step {
+    fn step(t: f64, l: Option<f64>, heading: Option<f64>) -> Step {
         Step {
             t,
             frequency_hz: Some(2.0),
             acc_range: 1.0,
             length_m: l,
+            heading,
         }
     }
 
     #[test]
     fn a_square_walk_closes() {
-        let steps: Vec<Step> = (1..=8).map(|k| step(k as f64 * 0.5, Some(0.5))).collect();
         // Two steps north, two east, two south, two west.
         let az = [0.0, 0.0, 90.0, 90.0, 180.0, 180.0, 270.0, 270.0f64];
-        let h: Vec<Option<f64>> = az.iter().map(|a| Some(a.to_radians())).collect();
-        let tr = dead_reckon([10.0, 20.0], 0.0, &steps, &h);
+        let steps: Vec<Step> = (1..=8)
+            .map(|k| step(k as f64 * 0.5, Some(0.5), Some(az[k - 1].to_radians())))
+            .collect();
+        let tr = dead_reckon([10.0, 20.0], 0.0, &steps);
         assert_eq!(tr.len(), 9);
         assert!((tr[2].x - 10.0).abs() < 1e-12 && (tr[2].y - 21.0).abs() < 1e-12);
         assert!((tr[4].x - 11.0).abs() < 1e-12 && (tr[4].y - 21.0).abs() < 1e-12);
@@ -104,9 +60,12 @@ mod tests {
 
     #[test]
     fn steps_without_length_or_heading() {
-        let steps = [step(1.0, None), step(1.5, Some(1.0)), step(2.0, Some(1.0))];
-        let h = [Some(std::f64::consts::FRAC_PI_2), None, Some(0.0)];
-        let tr = dead_reckon([0.0, 0.0], 0.0, &steps, &h);
+        let steps = [
+            step(1.0, None, Some(std::f64::consts::FRAC_PI_2)),
+            step(1.5, Some(1.0), None),
+            step(2.0, Some(1.0), Some(0.0)),
+        ];
+        let tr = dead_reckon([0.0, 0.0], 0.0, &steps);
         assert_eq!((tr[1].x, tr[1].y), (0.0, 0.0));
         assert!((tr[2].x - 1.0).abs() < 1e-12, "kept the heading east");
         assert!((tr[3].y - 1.0).abs() < 1e-12);

@@ -60,18 +60,9 @@ impl OutputFormat {
     }
 }
 
-/// One trajectory row: time, position, heading (azimuth, rad) and, from the filter, spread.
-pub struct TrajectoryRow {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    pub heading: f64,
-    pub std: Option<[f64; 2]>,
-}
-
 /// The trajectory as text in `format`; GeoJSON needs `geo`.
 pub fn trajectory_text(
-    rows: &[TrajectoryRow],
+    rows: &[crate::pose::Pose],
     format: OutputFormat,
     geo: Option<&crate::map::vector::GeoRef>,
 ) -> Result<String> {
@@ -149,13 +140,12 @@ mod tests {
         assert!(r("traj").is_err());
         let f = OutputFormat::resolve(Some(OutputFormat::Tum), Some(Path::new("x.txt")));
         assert_eq!(f.unwrap(), OutputFormat::Tum);
-        let rows = [TrajectoryRow {
-            t: 1.0,
-            x: 2.0,
-            y: 3.0,
-            heading: std::f64::consts::FRAC_PI_2,
-            std: None,
-        }];
+        let rows = [crate::pose::Pose::new(
+            1.0,
+            2.0,
+            3.0,
+            std::f64::consts::FRAC_PI_2,
+        )];
         let csv = trajectory_text(&rows, OutputFormat::Csv, None).unwrap();
         assert_eq!(csv, "t,x,y,heading\n1.000,2.000,3.000,90.00\n");
     }

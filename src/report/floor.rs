@@ -180,12 +180,12 @@ fn draw(
 pub fn plot_trajectories(
     path: &Path,
     map: &FloorMap,
-    shs: &[crate::filter::TrackPoint],
-    filter: &[crate::filter::TrackPoint],
+    shs: &[crate::pose::Pose],
+    filter: &[crate::pose::Pose],
     waypoints: &[crate::recording::Waypoint],
     title: &str,
 ) -> Result<()> {
-    let xy = |t: &[crate::filter::TrackPoint]| t.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+    let xy = |t: &[crate::pose::Pose]| t.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
     let (shs, filter) = (xy(shs), xy(filter));
     let mut wps: Vec<(f64, [f64; 2])> = waypoints.iter().map(|w| (w.t, [w.x, w.y])).collect();
     wps.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -254,13 +254,13 @@ pub fn plot_trajectories(
 pub fn trajectory_title(
     recording: &str,
     map: &FloorMap,
-    shs: &[crate::filter::TrackPoint],
-    filter: &[crate::filter::TrackPoint],
+    shs: &[crate::pose::Pose],
+    filter: &[crate::pose::Pose],
     waypoints: &[crate::recording::Waypoint],
 ) -> String {
     let mut t = format!("{recording} on {}", map.name);
     if waypoints.len() >= 2 {
-        let mean = |p: &[crate::filter::TrackPoint]| {
+        let mean = |p: &[crate::pose::Pose]| {
             crate::eval::mean(
                 crate::eval::track::waypoint_errors(p, waypoints)
                     .iter()

@@ -218,6 +218,9 @@ pub struct Step {
     pub acc_range: f64,
     /// Length from a step-length model, m (filled in by [`crate::steps::length`]).
     pub length_m: Option<f64>,
+    /// Walking direction over the step: azimuth, rad, clockwise from north (filled in by
+    /// [`crate::steps::heading`]; `None` where the attitude does not cover the step).
+    pub heading: Option<f64>,
 }
 
 /// A sample of the front end: time on the uniform grid, filtered magnitude, walking.
@@ -428,6 +431,7 @@ impl StepDetector {
             frequency_hz,
             acc_range: if hi >= lo { hi - lo } else { 0.0 },
             length_m: None,
+            heading: None,
         });
     }
 }

@@ -14,6 +14,8 @@
 //! Headings are azimuths, radians, clockwise from north (the attitude's north: magnetic
 //! unless a declination was applied).
 
+use std::collections::VecDeque;
+
 use nalgebra::{Matrix2, SymmetricEigen, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -90,7 +92,9 @@ pub fn forward_hint(carrying_mode: Option<&str>) -> Option<Vector3<f64>> {
     }
 }
 
-/// One heading per step (`None` where the attitude or the samples do not cover it).
+/// One heading per step (`None` where the attitude or the samples do not cover it), from
+/// the whole attitude track at once. [`HeadingEstimator`] computes the same per step as the
+/// samples arrive.
 /// `hint`: a prior for the forward direction in the phone's frame ([`forward_hint`]).
 pub fn step_headings(
     steps: &[Step],
@@ -103,35 +107,147 @@ pub fn step_headings(
     if method == HeadingMethod::Auto {
         return Err(Error::Usage("resolve the heading method first".into()));
     }
+    let samples: Vec<(f64, [f64; 3])> = acc.rows().map(|(t, r)| (t, [r[0], r[1], r[2]])).collect();
     let mut out = Vec::with_capacity(steps.len());
     let mut fwd = ForwardInBody {
         hint,
         ..Default::default()
     };
     for s in steps {
-        let (t0, t1) = window(s);
-        let lo = acc.t.partition_point(|&t| t < t0);
-        let hi = acc.t.partition_point(|&t| t <= t1);
-        let h = match method {
-            HeadingMethod::Axis => axis_heading(acc, lo, hi, t_att, q_att),
-            _ => pca_axis(acc, lo, hi, t_att, q_att).map(|(a, v, q)| fwd.heading(a, v, &q)),
-        };
-        out.push(h);
+        out.push(heading_of(s, &samples, t_att, q_att, method, &mut fwd));
     }
     Ok(out)
 }
 
+/// The heading of step `s` from the accelerometer samples and attitude around it.
+fn heading_of(
+    s: &Step,
+    samples: &[(f64, [f64; 3])],
+    t_att: &[f64],
+    q_att: &[UnitQuaternion<f64>],
+    method: HeadingMethod,
+    fwd: &mut ForwardInBody,
+) -> Option<f64> {
+    let (t0, t1) = window(s);
+    let lo = samples.partition_point(|x| x.0 < t0);
+    let hi = samples.partition_point(|x| x.0 <= t1);
+    let w = &samples[lo..hi.max(lo)];
+    match method {
+        HeadingMethod::Axis => axis_heading(w, t_att, q_att),
+        _ => pca_axis(w, t_att, q_att).map(|(a, v, q)| fwd.heading(a, v, &q)),
+    }
+}
+
+/// The streaming heading estimator: feed accelerometer samples, the attitude and the steps
+/// (each in time order, interleaved as they come); each step comes back with its heading
+/// once the attitude has passed the step's end (or at [`HeadingEstimator::finish`]). Holds
+/// only the last seconds of samples: memory is bounded by [`HeadingEstimator::KEEP_S`].
+#[derive(Clone, Debug)]
+pub struct HeadingEstimator {
+    method: HeadingMethod,
+    fwd: ForwardInBody,
+    acc: VecDeque<(f64, [f64; 3])>,
+    att_t: VecDeque<f64>,
+    att_q: VecDeque<UnitQuaternion<f64>>,
+    pending: VecDeque<Step>,
+    /// The latest step's time: later steps' windows start at most 1.5 s before it.
+    last_step: f64,
+}
+
+impl HeadingEstimator {
+    /// Samples older than this behind the newest are dropped (a step detector confirms a
+    /// step well within it); a step that waits longer for its attitude is given what there is.
+    pub const KEEP_S: f64 = 12.0;
+
+    /// `method` must be resolved (not `auto`); `hint` as for [`step_headings`].
+    pub fn new(method: HeadingMethod, hint: Option<Vector3<f64>>) -> Result<Self> {
+        if method == HeadingMethod::Auto {
+            return Err(Error::Usage("resolve the heading method first".into()));
+        }
+        Ok(HeadingEstimator {
+            method,
+            fwd: ForwardInBody {
+                hint,
+                ..Default::default()
+            },
+            acc: VecDeque::new(),
+            att_t: VecDeque::new(),
+            att_q: VecDeque::new(),
+            pending: VecDeque::new(),
+            last_step: f64::NEG_INFINITY,
+        })
+    }
+
+    pub fn push_acc(&mut self, t: f64, a: [f64; 3]) {
+        self.acc.push_back((t, a));
+    }
+
+    pub fn push_attitude(&mut self, t: f64, q: UnitQuaternion<f64>) {
+        self.att_t.push_back(t);
+        self.att_q.push_back(q);
+    }
+
+    /// A step without a heading yet (in time order).
+    pub fn push_step(&mut self, s: Step) {
+        self.last_step = self.last_step.max(s.t);
+        self.pending.push_back(s);
+    }
+
+    /// Appends the steps whose heading is now known to `out`, in order.
+    pub fn poll(&mut self, out: &mut Vec<Step>) {
+        let newest = self.acc.back().map_or(f64::NEG_INFINITY, |a| a.0);
+        let att = self.att_t.back().copied().unwrap_or(f64::NEG_INFINITY);
+        while let Some(s) = self.pending.front() {
+            let (_, t1) = window(s);
+            // The attitude covers every sample of the window, or has waited long enough.
+            if att < t1 && newest < t1 + Self::KEEP_S {
+                break;
+            }
+            let s = self.pending.pop_front().expect("front");
+            out.push(self.resolve(s));
+        }
+        self.prune(newest);
+    }
+
+    /// The remaining steps, with what there is.
+    pub fn finish(&mut self, out: &mut Vec<Step>) {
+        while let Some(s) = self.pending.pop_front() {
+            out.push(self.resolve(s));
+        }
+    }
+
+    fn resolve(&mut self, mut s: Step) -> Step {
+        let samples = self.acc.make_contiguous();
+        let (t, q) = (self.att_t.make_contiguous(), self.att_q.make_contiguous());
+        s.heading = heading_of(&s, samples, t, q, self.method, &mut self.fwd);
+        s
+    }
+
+    /// Drops samples no pending or later step can need: before the oldest pending (or the
+    /// latest) step's window, and more than `KEEP_S` behind the newest sample. The attitude
+    /// keeps one sample before the cut, for interpolation.
+    fn prune(&mut self, newest: f64) {
+        let oldest = self.pending.front().map_or(self.last_step, |s| s.t);
+        let cut = oldest.max(newest - Self::KEEP_S) - 1.5 - 1e-9;
+        while self.acc.front().is_some_and(|a| a.0 < cut) {
+            self.acc.pop_front();
+        }
+        while self.att_t.len() > 1 && self.att_t[1] < cut {
+            self.att_t.pop_front();
+            self.att_q.pop_front();
+        }
+    }
+}
+
 fn axis_heading(
-    acc: &Stream,
-    lo: usize,
-    hi: usize,
+    w: &[(f64, [f64; 3])],
     t_att: &[f64],
     q_att: &[UnitQuaternion<f64>],
 ) -> Option<f64> {
     // Mean horizontal direction of body y over the window.
     let mut v = Vector2::zeros();
-    for i in lo..hi {
-        let q = attitude_at(t_att, q_att, acc.t[i])?;
+    for &(t, _) in w {
+        let q = attitude_at(t_att, q_att, t)?;
         let y = q * Vector3::y();
         let hz = Vector2::new(y[0], y[1]);
         if let Some(u) = hz.try_normalize(1e-6) {
@@ -144,22 +260,20 @@ fn axis_heading(
 /// The principal horizontal axis over the window (earth frame, unit), the gait-rule sign
 /// vote (+1: the axis as returned is forward), and the attitude at the window's end.
 fn pca_axis(
-    acc: &Stream,
-    lo: usize,
-    hi: usize,
+    w: &[(f64, [f64; 3])],
     t_att: &[f64],
     q_att: &[UnitQuaternion<f64>],
 ) -> Option<(Vector2<f64>, f64, UnitQuaternion<f64>)> {
-    if hi < lo + 10 {
+    if w.len() < 10 {
         return None;
     }
     // Earth-frame acceleration over the stride.
-    let mut e = Vec::with_capacity(hi - lo);
-    for i in lo..hi {
-        let q = attitude_at(t_att, q_att, acc.t[i])?;
-        e.push(q * acc.vec3(i));
+    let mut e = Vec::with_capacity(w.len());
+    for &(t, a) in w {
+        let q = attitude_at(t_att, q_att, t)?;
+        e.push(q * Vector3::from(a));
     }
-    let q_end = attitude_at(t_att, q_att, acc.t[hi - 1])?;
+    let q_end = attitude_at(t_att, q_att, w[w.len() - 1].0)?;
     let n = e.len() as f64;
     let mean = e.iter().sum::<Vector3<f64>>() / n;
     let mut c = Matrix2::zeros();
@@ -261,6 +375,7 @@ mod tests {
                 frequency_hz: Some(2.0),
                 acc_range: 4.0,
                 length_m: None,
+                heading: None,
             })
             .collect();
         (steps, t_att, q_att, acc)

@@ -66,17 +66,18 @@ impl LengthModel {
             }
             (false, _) => 1.0,
         };
-        Ok(steps
-            .iter()
-            .map(|s| {
-                let f = s.frequency_hz?;
-                Some(match self {
-                    LengthModel::Constant => 1.0,
-                    LengthModel::Tian => h * f.sqrt(),
-                    LengthModel::Weinberg => s.acc_range.max(0.0).powf(0.25),
-                })
-            })
-            .collect())
+        Ok(steps.iter().map(|s| self.term(s, h)).collect())
+    }
+
+    /// The model without K for one step; `h` the height in metres (ignored by models that
+    /// do not use it). `None` for the first step after a pause (see [`LengthModel::terms`]).
+    pub fn term(self, s: &Step, h: f64) -> Option<f64> {
+        let f = s.frequency_hz?;
+        Some(match self {
+            LengthModel::Constant => 1.0,
+            LengthModel::Tian => h * f.sqrt(),
+            LengthModel::Weinberg => s.acc_range.max(0.0).powf(0.25),
+        })
     }
 }
 
@@ -120,6 +121,18 @@ impl Profile {
             .unwrap_or(self.k)
     }
 
+    /// The per-step length model for a walker: K for `person`, the height (`height_m`, else
+    /// the profile's) checked once. Errors when the model needs a height and none is known.
+    pub fn for_walker(&self, height_m: Option<f64>, person: Option<&str>) -> Result<StepLength> {
+        // `terms` checks the height and says what is missing.
+        self.model.terms(&[], height_m.or(self.height_m))?;
+        Ok(StepLength {
+            model: self.model,
+            k: self.k_for(person),
+            h: height_m.or(self.height_m).unwrap_or(1.0),
+        })
+    }
+
     /// Fills `length_m` of every step. `height_m` overrides the profile's height.
     pub fn apply(
         &self,
@@ -133,6 +146,22 @@ impl Profile {
             s.length_m = g.map(|g| k * g);
         }
         Ok(())
+    }
+}
+
+/// A step-length model ready for one walker: `length_m = K · term` per step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLength {
+    pub model: LengthModel,
+    pub k: f64,
+    /// Height, m (1 for models that do not use it).
+    pub h: f64,
+}
+
+impl StepLength {
+    /// The step's length, m; `None` for the first step after a pause.
+    pub fn of(&self, s: &Step) -> Option<f64> {
+        self.model.term(s, self.h).map(|g| self.k * g)
     }
 }
 
@@ -211,6 +240,7 @@ mod tests {
             frequency_hz: f,
             acc_range: range,
             length_m: None,
+            heading: None,
         }
     }
 

@@ -60,13 +60,13 @@ fn go(a: Args) -> pdr::Result<()> {
         h,
         &ColourRules::default(),
     )?;
-    let map = FloorMap {
+    let map = std::sync::Arc::new(FloorMap {
         name: "ILC site1 F2".into(),
         source: PathBuf::from("demo/ilc-F2"),
         grid,
         landmarks: Vec::new(),
         geo: None,
-    };
+    });
     let o = Options::default();
     let (start, t0) = pipeline::first_waypoint(&rec)?;
     let wps = rec.truth.waypoints.clone().unwrap_or_default();
@@ -75,13 +75,13 @@ fn go(a: Args) -> pdr::Result<()> {
     let run = sh.filter(&pipeline::FilterInput {
         start: pdr::filter::Start::Point(start),
         t0,
-        grid: &map.grid,
+        map: map.clone(),
         landmarks: &[],
         events: &[],
         pf: &Default::default(),
         snapshot: 0,
     })?;
-    let pf_pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
+    let pf_pts: Vec<_> = run.track.to_vec();
     let stats = |e: Vec<pdr::eval::track::WaypointError>| {
         Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>())
     };

@@ -62,7 +62,7 @@ pub fn detect_with(
     o: &DetectOpts,
 ) -> pdr::Result<pdr::events::Detected> {
     let (clock, wrist) = o.resolve()?;
-    pdr::events::detect(rec, &sh.steps, &sh.headings, clock, wrist)
+    pdr::events::detect(rec, &sh.steps, clock, wrist)
 }
 
 #[derive(clap::Args)]

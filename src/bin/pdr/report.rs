@@ -45,7 +45,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let shs = sh.dead_reckon(shs_start, t0);
     let map = match &a.opts.map {
         Some(spec) => {
-            let map = pipeline::map_for(&rec, spec)?;
+            let map = std::sync::Arc::new(pipeline::map_for(&rec, spec)?);
             if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
                 eprintln!("warning: {w}");
             }
@@ -69,14 +69,14 @@ fn go(a: Args) -> pdr::Result<()> {
         }
         None => (None, a.opts.events_for(&rec, &file_events, &sh)?),
     };
-    let tri = |v: &[pipeline::FilterPoint]| v.iter().map(|p| (p.t, p.x, p.y)).collect::<Vec<_>>();
+    let tri = |v: &[pdr::Pose]| v.iter().map(|p| (p.t, p.x, p.y)).collect::<Vec<_>>();
     let filter = run.as_ref().map(|r| tri(&r.track)).unwrap_or_default();
     let smoothed = run.as_ref().and_then(|r| r.smoothed.as_deref().map(tri));
     let shs3: Vec<_> = shs.iter().map(|p| (p.t, p.x, p.y)).collect();
     let wps = rec.truth.waypoints.clone().unwrap_or_default();
     let (mut tables, mut cdf) = (Vec::new(), Vec::new());
     if wps.len() >= 2 {
-        let score = |name: &str, pts: Vec<pdr::filter::TrackPoint>| {
+        let score = |name: &str, pts: Vec<pdr::Pose>| {
             let e: Vec<f64> = waypoint_errors(&pts, &wps)
                 .iter()
                 .map(|e| e.error_m)
@@ -89,15 +89,9 @@ fn go(a: Args) -> pdr::Result<()> {
         };
         add(score("step-and-heading", shs.clone()));
         if let Some(run) = &run {
-            add(score(
-                "particle filter",
-                run.track.iter().map(|p| p.track_point()).collect(),
-            ));
+            add(score("particle filter", run.track.to_vec()));
             if let Some(s) = &run.smoothed {
-                add(score(
-                    "smoothed",
-                    s.iter().map(|p| p.track_point()).collect(),
-                ));
+                add(score("smoothed", s.to_vec()));
             }
         }
     }
@@ -233,10 +227,10 @@ fn go(a: Args) -> pdr::Result<()> {
             format!(
                 "{} steps, {:.0} particles per step on average, {} wall passes, {} re-seeds, {} of {} events used",
                 run.track.len().saturating_sub(1),
-                run.mean_particles,
-                run.wall_passes,
-                run.recoveries,
-                run.events_used,
+                run.summary.mean_particles,
+                run.summary.wall_passes,
+                run.summary.recoveries,
+                run.summary.events_used,
                 events.len()
             ),
         ));
@@ -263,7 +257,7 @@ fn go(a: Args) -> pdr::Result<()> {
         title: format!("pdr report: {}", rec.name),
         header,
         settings,
-        map: map.as_ref(),
+        map: map.as_deref(),
         t0: ts,
         filter,
         smoothed,

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use pdr::eval::track::{WaypointError, waypoint_errors};
 use pdr::eval::{Num, Stats};
 use pdr::filter::Start;
-use pdr::io::trajectory::{OutputFormat, TrajectoryRow, trajectory_text};
+use pdr::io::trajectory::{OutputFormat, trajectory_text};
 use pdr::pipeline::{self, HeadingSource, Options};
 use pdr::steps::heading::HeadingMethod;
 
@@ -190,7 +190,7 @@ impl TrackOpts {
         &self,
         rec: &pdr::Recording,
         sh: &pipeline::StepsAndHeadings,
-        map: &pdr::map::FloorMap,
+        map: &std::sync::Arc<pdr::map::FloorMap>,
         (start, t0): (Start, f64),
         (extra, file_events): (&[pdr::map::Landmark], &[pdr::events::Event]),
         pf: &pdr::filter::PfSettings,
@@ -205,7 +205,7 @@ impl TrackOpts {
         let run = sh.filter(&pipeline::FilterInput {
             start,
             t0,
-            grid: &map.grid,
+            map: map.clone(),
             landmarks: &landmarks,
             events: &events,
             pf,
@@ -275,7 +275,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let sh = pipeline::steps_and_headings(&rec, &o)?;
     let shs = sh.dead_reckon(shs_start, t0);
     let mut geo = None;
-    let rows: Vec<TrajectoryRow> = match &a.opts.map {
+    let rows: Vec<pdr::Pose> = match &a.opts.map {
         None => {
             if let Some(out) = &a.plot {
                 // No plan: the path and the truth on a blank metric canvas.
@@ -290,18 +290,10 @@ fn go(a: Args) -> pdr::Result<()> {
                 pdr::report::plot_trajectories(out, &blank, &shs, &[], wps, &title)?;
                 eprintln!("plot written to {}", out.display());
             }
-            shs.iter()
-                .map(|p| TrajectoryRow {
-                    t: p.t,
-                    x: p.x,
-                    y: p.y,
-                    heading: p.heading,
-                    std: None,
-                })
-                .collect()
+            shs
         }
         Some(spec) => {
-            let map = pipeline::map_for(&rec, spec)?;
+            let map = std::sync::Arc::new(pipeline::map_for(&rec, spec)?);
             if let Some(w) = pipeline::floor_mismatch(&rec, &map) {
                 eprintln!("warning: {w}");
             }
@@ -320,31 +312,22 @@ fn go(a: Args) -> pdr::Result<()> {
             if a.opts.events.is_some() {
                 eprintln!(
                     "events: {} of {} reweighted the particles",
-                    run.events_used,
+                    run.summary.events_used,
                     events.len()
                 );
-                for why in &run.events_ignored {
+                for why in &run.summary.events_ignored {
                     eprintln!("  ignored: {why}");
                 }
             }
             let track = run.best();
             if let Some(out) = &a.plot {
-                let pf: Vec<_> = track.iter().map(|p| p.track_point()).collect();
+                let pf: Vec<_> = track.to_vec();
                 let wps = rec.truth.waypoints.as_deref().unwrap_or(&[]);
                 let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pf, wps);
                 pdr::report::plot_trajectories(out, &map, &shs, &pf, wps, &title)?;
                 eprintln!("plot written to {}", out.display());
             }
-            track
-                .iter()
-                .map(|p| TrajectoryRow {
-                    t: p.t,
-                    x: p.x,
-                    y: p.y,
-                    heading: p.heading,
-                    std: Some([p.std_x, p.std_y]),
-                })
-                .collect()
+            track.to_vec()
         }
     };
     let text = trajectory_text(&rows, format, geo.as_ref())?;
@@ -357,7 +340,7 @@ fn go(a: Args) -> pdr::Result<()> {
 
 /// The figures a user wants after `pdr track -o FILE` (on stderr): steps, time, distance,
 /// and the errors at the recording's waypoints when it has them.
-fn headline(rec: &pdr::Recording, rows: &[TrajectoryRow], filter: bool) {
+fn headline(rec: &pdr::Recording, rows: &[pdr::Pose], filter: bool) {
     let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
         return;
     };
@@ -378,16 +361,7 @@ fn headline(rec: &pdr::Recording, rows: &[TrajectoryRow], filter: bool) {
         }
     );
     if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
-        let pts: Vec<pdr::filter::TrackPoint> = rows
-            .iter()
-            .map(|r| pdr::filter::TrackPoint {
-                t: r.t,
-                x: r.x,
-                y: r.y,
-                heading: r.heading,
-            })
-            .collect();
-        let e = waypoint_errors(&pts, wps);
+        let e = waypoint_errors(rows, wps);
         let s = Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
         eprintln!(
             "error at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
@@ -401,16 +375,16 @@ fn headline(rec: &pdr::Recording, rows: &[TrajectoryRow], filter: bool) {
 
 /// Says on stderr when the cloud had to pass a wall or be re-seeded.
 fn note_walls(run: &pipeline::FilterRun) {
-    if run.wall_passes > 0 {
+    if run.summary.wall_passes > 0 {
         eprintln!(
             "note: at {} step(s) every particle's step crossed a wall; the cloud was let through",
-            run.wall_passes
+            run.summary.wall_passes
         );
     }
-    if run.recoveries > 0 {
+    if run.summary.recoveries > 0 {
         eprintln!(
             "note: the cloud was stuck against walls {} time(s) and re-seeded around the last estimate",
-            run.recoveries
+            run.summary.recoveries
         );
     }
 }
@@ -546,13 +520,13 @@ pub fn eval(a: EvalArgs) -> u8 {
                     pf,
                     0,
                 )?;
-                let score = |t: &[pipeline::FilterPoint]| {
-                    let pts: Vec<_> = t.iter().map(|p| p.track_point()).collect();
+                let score = |t: &[pdr::Pose]| {
+                    let pts: Vec<_> = t.to_vec();
                     waypoint_errors(&pts, &wps)
                 };
                 errors.push(score(&run.track));
                 if let Some(dir) = &a.plot_dir {
-                    let pts: Vec<_> = run.track.iter().map(|p| p.track_point()).collect();
+                    let pts: Vec<_> = run.track.to_vec();
                     let shs = sh.dead_reckon(shs_start, t0);
                     let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pts, &wps);
                     pdr::report::plot_trajectories(
@@ -567,11 +541,11 @@ pub fn eval(a: EvalArgs) -> u8 {
                 if let Some(sm) = &run.smoothed {
                     errors.push(score(sm));
                 }
-                recoveries = run.recoveries;
-                wall_passes = run.wall_passes;
-                offset_deg = Some(run.offset_deg);
-                scale = Some(run.scale);
-                mean_particles = Some(run.mean_particles);
+                recoveries = run.summary.recoveries;
+                wall_passes = run.summary.wall_passes;
+                offset_deg = Some(run.summary.offset_deg);
+                scale = Some(run.summary.scale);
+                mean_particles = Some(run.summary.mean_particles);
             }
             let stats = errors
                 .iter()

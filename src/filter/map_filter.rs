@@ -1,0 +1,233 @@
+//! The particle filter as a stage of the pipeline: steps (with length and heading) and
+//! landmark events in, poses out, one per step as soon as the step is known. Holds the
+//! map, the landmarks and the events not yet due; the batch run
+//! ([`crate::pipeline::StepsAndHeadings::filter`]) and the streaming
+//! [`crate::tracker::Tracker`] both drive it.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use crate::error::Result;
+use crate::events::Event;
+use crate::map::{FloorMap, Landmark};
+use crate::pose::Pose;
+use crate::steps::Step;
+
+use super::particle::{Estimate, ParticleFilter, PfSettings, Start};
+use super::smoother::Smoothing;
+
+/// What the filter said besides its poses, at any time (final after
+/// [`MapFilter::finish`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FilterSummary {
+    /// How often every particle died and the cloud was re-seeded.
+    pub recoveries: usize,
+    /// How many steps the whole cloud crossed a wall and was let through.
+    pub wall_passes: usize,
+    /// The per-walk unknowns (weighted mean, sd): heading offset in degrees (added to the
+    /// measured heading) and step-length scale.
+    pub offset_deg: [f64; 2],
+    pub scale: [f64; 2],
+    /// Landmark events that reweighted the cloud, and those that did not (with why).
+    pub events_used: usize,
+    pub events_ignored: Vec<String>,
+    /// Particles per step, on average (less than the maximum with KLD-sampling).
+    pub mean_particles: f64,
+}
+
+/// The particle filter over a walk, step by step.
+pub struct MapFilter {
+    f: ParticleFilter,
+    map: Arc<FloorMap>,
+    landmarks: Vec<Landmark>,
+    events: VecDeque<Event>,
+    smoothing: Smoothing,
+    t0: f64,
+    heading: f64,
+    /// (t, heading) of filter steps not yet smoothed, with the first step's index.
+    unsmoothed: VecDeque<(f64, f64)>,
+    first_unsmoothed: usize,
+    steps: usize,
+    particle_steps: usize,
+    used: usize,
+    ignored: Vec<String>,
+    snapshot: usize,
+}
+
+/// A pose from the filter's estimate.
+fn pose(t: f64, heading: f64, e: &Estimate) -> Pose {
+    Pose {
+        t,
+        x: e.x,
+        y: e.y,
+        heading,
+        std: Some([e.std_x, e.std_y]),
+        floor: None,
+    }
+}
+
+impl MapFilter {
+    /// The filter at `start` (time `t0`); `first_heading` is the walk's first measured
+    /// heading (azimuth, rad), which a known start heading turns into the offset's prior.
+    /// `landmarks` are those events are matched to (the map's own plus any extra).
+    /// Returns the filter and its first pose (the start).
+    pub fn new(
+        pf: PfSettings,
+        start: &Start,
+        t0: f64,
+        first_heading: f64,
+        map: Arc<FloorMap>,
+        landmarks: Vec<Landmark>,
+    ) -> Result<(MapFilter, Pose)> {
+        let smoothing = pf.smoothing;
+        let f = ParticleFilter::start(pf, start, first_heading, &map.grid)?;
+        let first = pose(t0, first_heading, &f.current());
+        Ok((
+            MapFilter {
+                f,
+                map,
+                landmarks,
+                events: VecDeque::new(),
+                smoothing,
+                t0,
+                heading: first_heading,
+                unsmoothed: VecDeque::new(),
+                first_unsmoothed: 0,
+                steps: 0,
+                particle_steps: 0,
+                used: 0,
+                ignored: Vec::new(),
+                snapshot: 0,
+            },
+            first,
+        ))
+    }
+
+    /// Keep up to `n` particles' positions per step (for reports, [`MapFilter::particles`]).
+    pub fn with_snapshots(mut self, n: usize) -> Self {
+        self.snapshot = n;
+        self
+    }
+
+    /// A landmark event (in time order): it reweights the cloud before the first step that
+    /// ends after it.
+    pub fn push_event(&mut self, e: Event) {
+        self.events.push_back(e);
+    }
+
+    fn apply(&mut self, e: &Event) {
+        let points = crate::map::landmarks::of_kind(&self.landmarks, &e.kind);
+        if points.is_empty() {
+            self.ignored.push(format!(
+                "{:.2} s {}: no landmark of that type on the map",
+                e.t, e.kind
+            ));
+        } else if self.f.landmark(&points, e.confidence) {
+            self.used += 1;
+        } else {
+            self.ignored.push(format!(
+                "{:.2} s {}: no particle near any {}",
+                e.t, e.kind, e.kind
+            ));
+        }
+    }
+
+    /// One step: the pose after it, or `None` for a step without a length (the first
+    /// after a pause, which does not move the filter). A step without a heading keeps the
+    /// previous one.
+    pub fn step(&mut self, s: &Step) -> Option<Pose> {
+        if let Some(h) = s.heading {
+            self.heading = h;
+        }
+        let l = s.length_m?;
+        // Events that happened before this step's end reweight the cloud first.
+        while let Some(e) = self.events.front() {
+            if e.t > s.t {
+                break;
+            }
+            let e = self.events.pop_front().expect("front");
+            self.apply(&e);
+        }
+        let e = self.f.step(l, self.heading, &self.map.grid);
+        self.steps += 1;
+        self.particle_steps += self.f.particles().len();
+        let t = s.t.max(self.t0);
+        let out = pose(t, self.heading + self.offset(), &e);
+        if self.smoothing != Smoothing::Off {
+            self.unsmoothed.push_back((out.t, out.heading));
+        }
+        Some(out)
+    }
+
+    /// The cloud's heading offset: the weighted circular mean (killed particles, weight 0,
+    /// do not count).
+    fn offset(&self) -> f64 {
+        let (so, co) = self.f.particles().iter().fold((0.0, 0.0), |(s, c), p| {
+            (s + p.w * p.sin_off, c + p.w * p.cos_off)
+        });
+        if so == 0.0 && co == 0.0 {
+            0.0
+        } else {
+            so.atan2(co)
+        }
+    }
+
+    /// A subsample of the particles' positions (up to the snapshot count; empty without).
+    pub fn particles(&self) -> Vec<[f32; 2]> {
+        if self.snapshot == 0 {
+            return Vec::new();
+        }
+        let ps = self.f.particles();
+        let every = ps.len().div_ceil(self.snapshot).max(1);
+        ps.iter()
+            .step_by(every)
+            .map(|p| [p.x as f32, p.y as f32])
+            .collect()
+    }
+
+    /// Smoothed poses that became ready (fixed lag), in order; each at its step's time
+    /// and with its step's heading.
+    pub fn take_smoothed(&mut self) -> Vec<Pose> {
+        let ready = self.f.take_smoothed();
+        self.smoothed_poses(ready)
+    }
+
+    fn smoothed_poses(&mut self, ready: Vec<(usize, Estimate)>) -> Vec<Pose> {
+        let mut out = Vec::with_capacity(ready.len());
+        for (k, e) in ready {
+            while self.first_unsmoothed < k && !self.unsmoothed.is_empty() {
+                self.unsmoothed.pop_front();
+                self.first_unsmoothed += 1;
+            }
+            if let Some(&(t, h)) = self.unsmoothed.front()
+                && self.first_unsmoothed == k
+            {
+                out.push(pose(t, h, &e));
+            }
+        }
+        out
+    }
+
+    /// The end of the walk: the events still due reweight the cloud, and the smoothed
+    /// poses not yet given come out.
+    pub fn finish(&mut self) -> Vec<Pose> {
+        while let Some(e) = self.events.pop_front() {
+            self.apply(&e);
+        }
+        let ready = self.f.finish();
+        self.smoothed_poses(ready)
+    }
+
+    pub fn summary(&self) -> FilterSummary {
+        let (offset_deg, scale) = self.f.unknowns();
+        FilterSummary {
+            recoveries: self.f.recoveries(),
+            wall_passes: self.f.wall_passes(),
+            offset_deg,
+            scale,
+            events_used: self.used,
+            events_ignored: self.ignored.clone(),
+            mean_particles: self.particle_steps as f64 / self.steps.max(1) as f64,
+        }
+    }
+}

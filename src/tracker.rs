@@ -1,0 +1,450 @@
+//! The streaming tracker: sensor samples in, steps, attitude and poses out as soon as they
+//! are known, with bounded memory. This is the whole chain of [`crate::pipeline`] for an
+//! app that gets samples one at a time; the batch pipeline is a loop over it.
+//!
+//! ```
+//! use pdr::tracker::{Tracker, TrackerSetup, Update};
+//! let mut tr = Tracker::new(TrackerSetup::default())?;
+//! let mut steps = 0;
+//! // 10 s of a phone lying still (100 Hz): no steps, an attitude from the first samples.
+//! for i in 0..1000 {
+//!     let t = i as f64 * 0.01;
+//!     for u in tr.push_gyro(t, [0.0; 3]).into_iter()
+//!         .chain(tr.push_accel(t, [0.0, 0.0, 9.81]))
+//!         .chain(tr.push_mag(t, [0.0, 20.0, -40.0]))
+//!     {
+//!         if let Update::Step(_) = u { steps += 1 }
+//!     }
+//! }
+//! tr.finish()?;
+//! assert_eq!(steps, 0);
+//! assert!(tr.attitude().is_some());
+//! # Ok::<(), pdr::Error>(())
+//! ```
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use nalgebra::{Quaternion, UnitQuaternion};
+
+use crate::attitude::{self, Calibration, quat};
+use crate::error::Result;
+use crate::events::Event;
+use crate::filter::{FilterSummary, MapFilter, PfSettings, ResolvedStart, Start};
+use crate::map::{FloorMap, Landmark};
+use crate::pipeline::{HeadingSource, Options};
+use crate::pose::Pose;
+use crate::recording::SensorKind;
+use crate::steps::heading::{HeadingEstimator, forward_hint};
+use crate::steps::length::StepLength;
+use crate::steps::{Step, StepDetector};
+
+/// What the tracker found, as soon as it is known.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Update {
+    /// A step with its length and heading (either `None` where unknown).
+    Step(Step),
+    /// The step-and-heading position: at the start, then after every step.
+    DeadReckoned(Pose),
+    /// The particle filter's estimate (with a map): at the start, then after every step
+    /// with a length.
+    Filtered(Pose),
+    /// A smoothed estimate (with smoothing): `lag` steps late, or all at the end.
+    Smoothed(Pose),
+    /// The attitude (body → ENU, north of the map) after a gyroscope sample, when asked
+    /// for with [`TrackerSetup::attitude_updates`].
+    Attitude(f64, UnitQuaternion<f64>),
+    /// A subsample of the particles after a filter step, when asked for with
+    /// [`TrackerSetup::snapshot`].
+    Particles(Vec<[f32; 2]>),
+}
+
+/// The particle filter's part of a [`TrackerSetup`].
+#[derive(Clone)]
+pub struct MapSetup {
+    pub map: Arc<FloorMap>,
+    pub pf: PfSettings,
+    /// Landmarks besides the map's own.
+    pub extra_landmarks: Vec<Landmark>,
+}
+
+/// Everything a [`Tracker`] is built from.
+#[derive(Clone, Default)]
+pub struct TrackerSetup {
+    /// The stages' settings (step detector, length profile, attitude, headings).
+    pub options: Options,
+    /// The walker's height (m; overrides the profile's), name (for a per-person K) and how
+    /// the phone is carried (e.g. `texting`, `front_pocket`: it picks the heading method).
+    pub height_m: Option<f64>,
+    pub person: Option<String>,
+    pub carrying_mode: Option<String>,
+    /// Where the walk starts. Default: the point 0,0 at the first sample's time.
+    pub start: Option<ResolvedStart>,
+    /// The particle filter on a floor plan; `None`: dead reckoning only.
+    pub map: Option<MapSetup>,
+    /// Emit [`Update::Attitude`] after every gyroscope sample.
+    pub attitude_updates: bool,
+    /// Emit [`Update::Particles`] with up to this many particles per step (0: none).
+    pub snapshot: usize,
+}
+
+/// Sensors in the order the attitude filter takes samples of equal time.
+const GYRO: usize = 0;
+const ACC: usize = 1;
+const MAG: usize = 2;
+const RV: usize = 3;
+
+/// A sensor that has sent nothing for this long behind the others is not waited for.
+const MAX_WAIT_S: f64 = 2.0;
+
+/// The streaming tracker. Push samples of each sensor in time order (any order across
+/// sensors, any rates); each push returns what became known. Call [`Tracker::finish`] at
+/// the end.
+pub struct Tracker {
+    setup: TrackerSetup,
+    calib: [Option<Calibration>; 3],
+    north: UnitQuaternion<f64>,
+    /// Samples waiting for the merge, per sensor (gyro, acc, mag, rotation vector).
+    queues: [VecDeque<(f64, [f64; 4])>; 4],
+    expected: [bool; 4],
+    detector: StepDetector,
+    length: StepLength,
+    attitude: Option<attitude::run::Filter>,
+    q: Option<UnitQuaternion<f64>>,
+    headings: HeadingEstimator,
+    /// Steps before the first heading: the walk's start waits for it.
+    waiting: Vec<Step>,
+    started: bool,
+    events: Vec<Event>,
+    shs: [f64; 3],
+    t0: Option<f64>,
+    filter: Option<MapFilter>,
+    notes: Vec<String>,
+    finished: bool,
+    /// Why the particle filter did not start (given by `finish`).
+    error: Option<crate::Error>,
+    scratch: Vec<Step>,
+}
+
+impl Tracker {
+    pub fn new(setup: TrackerSetup) -> Result<Tracker> {
+        let o = &setup.options;
+        let detector = StepDetector::new(o.detector.clone())?;
+        let length = o
+            .profile
+            .for_walker(o.height_m.or(setup.height_m), setup.person.as_deref())?;
+        let mode = setup.carrying_mode.as_deref();
+        let headings = HeadingEstimator::new(o.heading_method.resolve(mode), forward_hint(mode))?;
+        let attitude = match o.heading_source {
+            HeadingSource::Ekf => Some(attitude::run::Filter::new(&o.ekf)?),
+            HeadingSource::RotationVector => None,
+        };
+        let expected = match o.heading_source {
+            HeadingSource::Ekf => [true, true, true, false],
+            HeadingSource::RotationVector => [false, true, false, true],
+        };
+        let find = |k: SensorKind| o.calibs.iter().find(|c| c.sensor == k).cloned();
+        let calib = [
+            find(SensorKind::Gyroscope),
+            find(SensorKind::Accelerometer),
+            find(SensorKind::Magnetometer),
+        ];
+        let north = quat::about_up(-o.declination_deg.to_radians());
+        Ok(Tracker {
+            calib,
+            north,
+            queues: Default::default(),
+            expected,
+            detector,
+            length,
+            attitude,
+            q: None,
+            headings,
+            waiting: Vec::new(),
+            started: false,
+            events: Vec::new(),
+            shs: [0.0; 3],
+            t0: setup.start.map(|s| s.t0),
+            filter: None,
+            notes: Vec::new(),
+            finished: false,
+            error: None,
+            scratch: Vec::new(),
+            setup,
+        })
+    }
+
+    /// An accelerometer sample, m/s² with gravity, in the phone's frame.
+    pub fn push_accel(&mut self, t: f64, a: [f64; 3]) -> Vec<Update> {
+        self.push(ACC, t, [a[0], a[1], a[2], 0.0])
+    }
+
+    /// A gyroscope sample, rad/s.
+    pub fn push_gyro(&mut self, t: f64, w: [f64; 3]) -> Vec<Update> {
+        self.push(GYRO, t, [w[0], w[1], w[2], 0.0])
+    }
+
+    /// A magnetometer sample, µT.
+    pub fn push_mag(&mut self, t: f64, m: [f64; 3]) -> Vec<Update> {
+        self.push(MAG, t, [m[0], m[1], m[2], 0.0])
+    }
+
+    /// A rotation-vector sample as a quaternion `[w, x, y, z]` (body → ENU), for
+    /// [`HeadingSource::RotationVector`].
+    pub fn push_rotation(&mut self, t: f64, q: [f64; 4]) -> Vec<Update> {
+        self.push(RV, t, q)
+    }
+
+    /// A landmark event (a door opened, ...), in time order: it reweights the particles
+    /// before the first step that ends after it. Push it before the samples of its time
+    /// (or at least before the step after it is confirmed).
+    pub fn push_event(&mut self, e: Event) {
+        match &mut self.filter {
+            Some(f) => f.push_event(e),
+            None => self.events.push(e),
+        }
+    }
+
+    /// The attitude now (body → ENU, north of the map), once the filter has started.
+    pub fn attitude(&self) -> Option<UnitQuaternion<f64>> {
+        self.q
+    }
+
+    /// The particle filter's summary so far (`None` without a map, or before its start).
+    pub fn filter_summary(&self) -> Option<FilterSummary> {
+        self.filter.as_ref().map(|f| f.summary())
+    }
+
+    /// Which streams were used and how (for reports).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    fn push(&mut self, sensor: usize, t: f64, v: [f64; 4]) -> Vec<Update> {
+        let mut out = Vec::new();
+        if self.finished {
+            return out;
+        }
+        self.queues[sensor].push_back((t, v));
+        self.drain(false, &mut out);
+        out
+    }
+
+    /// Everything still pending: the last steps, the smoothed trajectory. Errors when the
+    /// particle filter could not start (no walkable cell at the start).
+    pub fn finish(&mut self) -> Result<Vec<Update>> {
+        let mut out = Vec::new();
+        if self.finished {
+            return Ok(out);
+        }
+        self.drain(true, &mut out);
+        let mut steps = std::mem::take(&mut self.scratch);
+        self.detector.finish(&mut steps);
+        for s in steps.drain(..) {
+            self.new_step(s);
+        }
+        self.headings.finish(&mut steps);
+        for s in steps.drain(..) {
+            self.on_step(s, &mut out);
+        }
+        self.scratch = steps;
+        if !self.started {
+            self.start(0.0, &mut out);
+        }
+        if let Some(f) = &mut self.filter {
+            out.extend(f.finish().into_iter().map(Update::Smoothed));
+        }
+        self.finished = true;
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
+    }
+
+    /// Processes queued samples in time order (at equal times gyroscope, accelerometer,
+    /// magnetometer, as the batch attitude filter does), as far as every expected sensor
+    /// has samples (or, at the end, all of them).
+    fn drain(&mut self, all: bool, out: &mut Vec<Update>) {
+        loop {
+            let mut best: Option<(f64, usize)> = None;
+            let mut blocked = false;
+            let newest = self
+                .queues
+                .iter()
+                .filter_map(|q| q.back().map(|s| s.0))
+                .fold(f64::NEG_INFINITY, f64::max);
+            for (k, q) in self.queues.iter().enumerate() {
+                match q.front() {
+                    Some(&(t, _)) if best.is_none_or(|(bt, _)| t < bt) => best = Some((t, k)),
+                    Some(_) => {}
+                    None if self.expected[k] && !all => blocked = true,
+                    None => {}
+                }
+            }
+            let Some((t, k)) = best else { break };
+            // Wait for a silent sensor, but not for long: a recording may lack it.
+            if blocked && newest - t < MAX_WAIT_S {
+                break;
+            }
+            let (t, v) = self.queues[k].pop_front().expect("front");
+            self.process(k, t, v, out);
+        }
+    }
+
+    fn process(&mut self, k: usize, t: f64, v: [f64; 4], out: &mut Vec<Update>) {
+        if self.t0.is_none() {
+            self.t0 = Some(t);
+        }
+        let mut x = [v[0], v[1], v[2]];
+        if k < 3
+            && let Some(c) = &self.calib[k]
+        {
+            x = c.apply(x);
+        }
+        match k {
+            GYRO => {
+                if let Some(f) = &mut self.attitude {
+                    f.gyro(t, x);
+                    if let Some(q) = f.attitude() {
+                        self.set_attitude(t, self.north * q, out);
+                    }
+                }
+            }
+            ACC => {
+                if let Some(f) = &mut self.attitude {
+                    f.acc(t, x);
+                }
+                self.headings.push_acc(t, x);
+                let mut steps = std::mem::take(&mut self.scratch);
+                self.detector.push(t, x, &mut steps);
+                for s in steps.drain(..) {
+                    self.new_step(s);
+                }
+                self.scratch = steps;
+            }
+            MAG => {
+                if let Some(f) = &mut self.attitude {
+                    f.mag(t, x);
+                }
+            }
+            _ => {
+                let q = UnitQuaternion::from_quaternion(Quaternion::new(v[0], v[1], v[2], v[3]));
+                self.set_attitude(t, self.north * q, out);
+            }
+        }
+        let mut ready = std::mem::take(&mut self.scratch);
+        self.headings.poll(&mut ready);
+        for s in ready.drain(..) {
+            self.on_step(s, out);
+        }
+        self.scratch = ready;
+    }
+
+    fn set_attitude(&mut self, t: f64, q: UnitQuaternion<f64>, out: &mut Vec<Update>) {
+        self.q = Some(q);
+        self.headings.push_attitude(t, q);
+        if self.setup.attitude_updates {
+            out.push(Update::Attitude(t, q));
+        }
+    }
+
+    /// A step from the detector: its length now, its heading when the attitude is in.
+    fn new_step(&mut self, mut s: Step) {
+        s.length_m = self.length.of(&s);
+        self.headings.push_step(s);
+    }
+
+    /// A step with everything known.
+    fn on_step(&mut self, s: Step, out: &mut Vec<Update>) {
+        out.push(Update::Step(s));
+        if !self.started {
+            match s.heading {
+                Some(h) => {
+                    self.start(h, out);
+                }
+                None => {
+                    self.waiting.push(s);
+                    return;
+                }
+            }
+        }
+        self.advance(&s, out);
+    }
+
+    /// The walk's start, once its first heading is known; then the steps that waited.
+    fn start(&mut self, first_heading: f64, out: &mut Vec<Update>) {
+        self.started = true;
+        let t0 = self.t0.unwrap_or(0.0);
+        let (point, filter_start) = match self.setup.start {
+            Some(r) => (r.point, r.filter),
+            None => ([0.0, 0.0], Start::Point([0.0, 0.0])),
+        };
+        self.shs = [point[0], point[1], first_heading];
+        out.push(Update::DeadReckoned(Pose::new(
+            t0,
+            point[0],
+            point[1],
+            first_heading,
+        )));
+        if let Some(m) = &self.setup.map {
+            let landmarks = m
+                .map
+                .landmarks
+                .iter()
+                .chain(&m.extra_landmarks)
+                .cloned()
+                .collect();
+            match MapFilter::new(
+                m.pf.clone(),
+                &filter_start,
+                t0,
+                first_heading,
+                m.map.clone(),
+                landmarks,
+            ) {
+                Ok((mut f, first)) => {
+                    f = f.with_snapshots(self.setup.snapshot);
+                    for e in self.events.drain(..) {
+                        f.push_event(e);
+                    }
+                    out.push(Update::Filtered(first));
+                    if m.pf.smoothing != crate::filter::Smoothing::Off {
+                        out.push(Update::Smoothed(first));
+                    }
+                    self.filter = Some(f);
+                }
+                Err(e) => self.error = Some(e),
+            }
+        }
+        for s in std::mem::take(&mut self.waiting) {
+            self.advance(&s, out);
+        }
+    }
+
+    /// One step through dead reckoning and the filter (thesis eq. 2-1 for the former).
+    fn advance(&mut self, s: &Step, out: &mut Vec<Update>) {
+        let t0 = self.t0.unwrap_or(0.0);
+        if let Some(h) = s.heading {
+            self.shs[2] = h;
+        }
+        if let Some(l) = s.length_m {
+            self.shs[0] += l * self.shs[2].sin();
+            self.shs[1] += l * self.shs[2].cos();
+        }
+        out.push(Update::DeadReckoned(Pose::new(
+            s.t.max(t0),
+            self.shs[0],
+            self.shs[1],
+            self.shs[2],
+        )));
+        if let Some(f) = &mut self.filter
+            && let Some(p) = f.step(s)
+        {
+            out.push(Update::Filtered(p));
+            if self.setup.snapshot > 0 {
+                out.push(Update::Particles(f.particles()));
+            }
+            out.extend(f.take_smoothed().into_iter().map(Update::Smoothed));
+        }
+    }
+}
