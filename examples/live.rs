@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use pdr::filter::{PfSettings, StartSpec};
+use pdr::filter::StartSpec;
 use pdr::pipeline::{self, Options};
 use pdr::tracker::{MapSetup, Tracker, Update};
 
@@ -34,7 +34,6 @@ fn main() -> Result<(), pdr::Error> {
     if let Some(f) = &floor {
         setup.map = Some(MapSetup {
             map: Arc::new(pdr::map::load(f)?),
-            pf: PfSettings::default(),
             extra_landmarks: Vec::new(),
         });
     }

@@ -18,7 +18,7 @@ pub fn check_range(what: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Resu
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::Usage(format!(
+        Err(Error::Settings(format!(
             "{what} must be a number from {lo} to {hi} {unit}; got {value}"
         )))
     }
@@ -57,6 +57,6 @@ pub fn load_toml<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
 
 /// Writes `value` as TOML under a `# header` comment line.
 pub fn save_toml<T: Serialize>(path: &Path, header: &str, value: &T) -> Result<()> {
-    let text = toml::to_string(value).map_err(|e| Error::Usage(e.to_string()))?;
+    let text = toml::to_string(value).map_err(|e| Error::Settings(e.to_string()))?;
     std::fs::write(path, format!("# {header}\n{text}")).map_err(|e| Error::io(path, e))
 }

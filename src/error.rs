@@ -3,8 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-/// Errors from reading recordings and running the pipeline.
+/// Errors from reading recordings and running the pipeline. The command line maps them to
+/// exit codes and hints; the library's messages name no command-line flags.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The operating system could not read the file (missing, permissions, ...).
     #[error("{}: {source}", path.display())]
@@ -34,9 +36,10 @@ pub enum Error {
     /// such recordings (and say so) instead of failing on them.
     #[error("{}: {what}", path.display())]
     NoTruth { path: PathBuf, what: String },
-    /// Bad command-line usage or settings.
+    /// Settings, arguments or a combination of them the library cannot run with (a value
+    /// out of bounds, a start inside a wall, a model without the height it needs, ...).
     #[error("{0}")]
-    Usage(String),
+    Settings(String),
 }
 
 impl Error {
@@ -67,12 +70,6 @@ impl Error {
             path: path.to_path_buf(),
             source,
         }
-    }
-
-    /// The process exit code the CLI uses for this error: 2 for bad input or usage
-    /// (every variant today), see the README's exit-code table.
-    pub fn exit_code(&self) -> i32 {
-        2
     }
 }
 

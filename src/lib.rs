@@ -29,6 +29,7 @@ pub mod map;
 pub mod pipeline;
 pub mod pose;
 pub mod recording;
+pub mod settings;
 pub mod signal;
 pub mod sim;
 pub mod summary;
@@ -40,6 +41,7 @@ pub use pose::{Pose, Trajectory};
 pub use recording::{
     Device, Event, GroundTruth, Metadata, PoseSample, Recording, SensorKind, Stream, Waypoint,
 };
+pub use settings::Settings;
 pub mod eval;
 pub mod report;
 pub mod steps;

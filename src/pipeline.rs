@@ -4,41 +4,19 @@
 use std::sync::Arc;
 
 use nalgebra::UnitQuaternion;
-use serde::{Deserialize, Serialize};
 
-use crate::attitude::{self, Calibration, EkfSettings};
+use crate::attitude::{self, Calibration};
 use crate::error::{Error, Result};
-use crate::events::Event;
-use crate::filter::{FilterSummary, MapFilter, Smoothing, dead_reckon};
+use crate::events::{Event, EventSource};
+use crate::filter::{FilterSummary, MapFilter, ResolvedStart, Smoothing, StartSpec, dead_reckon};
 use crate::map::FloorMap;
 use crate::pose::{Pose, Trajectory};
 use crate::recording::{Recording, SensorKind, Stream};
-use crate::steps::heading::HeadingMethod;
-use crate::steps::{DetectorSettings, LengthModel, Profile, Step};
+use crate::settings::Settings;
+use crate::steps::{LengthModel, Profile, Step};
 use crate::tracker::{Tracker, TrackerSetup, Update};
 
-/// Where headings come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum HeadingSource {
-    /// pdr's attitude filter.
-    Ekf,
-    /// The phone's rotation vector (Android's own fusion).
-    RotationVector,
-}
-
-impl std::str::FromStr for HeadingSource {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "ekf" => Ok(HeadingSource::Ekf),
-            "rotation-vector" | "rv" => Ok(HeadingSource::RotationVector),
-            _ => Err(format!(
-                "unknown heading source '{s}'; use ekf or rotation-vector"
-            )),
-        }
-    }
-}
+pub use crate::settings::HeadingSource;
 
 /// The default step-length profile when none is given: Tian's model with the K fitted on
 /// the 180 SLE test_path1 walks (`pdr fit-steps`), for a walker of 1.75 m unless the
@@ -55,33 +33,14 @@ pub fn default_profile() -> Profile {
     }
 }
 
-#[derive(Clone, Debug)]
+/// What one run needs besides the recording: the settings, the calibrations (from
+/// `pdr calibrate`) and the walker's height when the caller knows it (it wins over the
+/// recording's and the settings').
+#[derive(Clone, Debug, Default)]
 pub struct Options {
-    pub detector: DetectorSettings,
-    pub profile: Profile,
-    /// Overrides the recording's and the profile's height.
-    pub height_m: Option<f64>,
-    pub ekf: EkfSettings,
+    pub settings: Settings,
     pub calibs: Vec<Calibration>,
-    pub heading_source: HeadingSource,
-    pub heading_method: HeadingMethod,
-    /// Degrees east; the map's north is taken as true north when set.
-    pub declination_deg: f64,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            detector: DetectorSettings::default(),
-            profile: default_profile(),
-            height_m: None,
-            ekf: EkfSettings::default(),
-            calibs: Vec::new(),
-            heading_source: HeadingSource::Ekf,
-            heading_method: HeadingMethod::Auto,
-            declination_deg: 0.0,
-        }
-    }
+    pub height_m: Option<f64>,
 }
 
 /// Steps with lengths and headings, and the attitude they came from.
@@ -119,7 +78,7 @@ pub fn replay(
 ) -> Result<(Vec<Update>, Vec<String>)> {
     let (streams, notes): (Vec<(usize, &Stream)>, Vec<String>);
     let selected;
-    match o.heading_source {
+    match o.settings.heading.source {
         HeadingSource::Ekf => {
             selected = attitude::run::select(rec, &o.calibs)?;
             streams = vec![(0, &selected.gyro), (1, &selected.acc), (2, &selected.mag)];
@@ -259,6 +218,157 @@ impl FilterRun {
     /// The smoothed trajectory when there is one, else the filter's.
     pub fn best(&self) -> &[Pose] {
         self.smoothed.as_deref().unwrap_or(&self.track)
+    }
+}
+
+/// One recording through the whole chain, as `pdr track` runs it.
+#[derive(Clone, Debug, Default)]
+pub struct TrackJob {
+    pub options: Options,
+    pub start: StartSpec,
+    /// Landmarks besides the map's own.
+    pub extra_landmarks: Vec<crate::map::Landmark>,
+    pub events: EventSource,
+    /// Keep up to this many particles' positions per step (for reports); 0: none.
+    pub snapshot: usize,
+}
+
+/// What [`track`] produced.
+pub struct TrackRun {
+    pub sh: StepsAndHeadings,
+    pub start: ResolvedStart,
+    /// The step-and-heading trajectory: the start, then one pose per step.
+    pub shs: Trajectory,
+    /// The particle filter's run, with a map.
+    pub filter: Option<FilterRun>,
+    /// The landmark events the filter was given.
+    pub events: Vec<Event>,
+    /// What the user should know (the recording says another floor than the map's, ...).
+    pub warnings: Vec<String>,
+}
+
+/// Steps, headings, the step-and-heading trajectory and, on `map`, the particle filter
+/// with the job's events.
+pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Result<TrackRun> {
+    let start = job.start.resolve(rec)?;
+    let mut warnings = Vec::new();
+    if let Some(map) = &map {
+        // A start the user gives must be walkable; a surveyed first waypoint need not be.
+        if let StartSpec::Point(p) | StartSpec::Pose(p, _) = job.start {
+            crate::filter::check_start(p, job.options.settings.filter.start_radius_m, &map.grid)?;
+        }
+        warnings.extend(floor_mismatch(rec, map));
+    }
+    let sh = steps_and_headings(rec, &job.options)?;
+    let shs = sh.dead_reckon(start.point, start.t0);
+    let events = job
+        .events
+        .events_for(rec, &sh.steps, &job.options.settings.events)?;
+    let filter = match map {
+        Some(map) => {
+            let landmarks: Vec<_> = map
+                .landmarks
+                .iter()
+                .chain(&job.extra_landmarks)
+                .cloned()
+                .collect();
+            Some(sh.filter(&FilterInput {
+                start: start.filter,
+                t0: start.t0,
+                map,
+                landmarks: &landmarks,
+                events: &events,
+                pf: &job.options.settings.filter,
+                snapshot: job.snapshot,
+            })?)
+        }
+        None => None,
+    };
+    Ok(TrackRun {
+        sh,
+        start,
+        shs,
+        filter,
+        events,
+        warnings,
+    })
+}
+
+impl TrackRun {
+    /// The trajectory to report: the filter's (smoothed when asked for), else the SHS.
+    pub fn best(&self) -> &[Pose] {
+        self.filter.as_ref().map_or(&self.shs, |f| f.best())
+    }
+
+    /// The filter's notes: walls passed and re-seeds.
+    pub fn notes(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let Some(f) = &self.filter else { return out };
+        let s = &f.summary;
+        if s.wall_passes > 0 {
+            out.push(format!(
+                "at {} step(s) every particle's step crossed a wall; the cloud was let through",
+                s.wall_passes
+            ));
+        }
+        if s.recoveries > 0 {
+            out.push(format!(
+                "the cloud was stuck against walls {} time(s) and re-seeded around the last estimate",
+                s.recoveries
+            ));
+        }
+        out
+    }
+
+    /// How many events reweighted the particles, then one line per event that did not
+    /// (and why).
+    pub fn event_notes(&self) -> Vec<String> {
+        let Some(f) = &self.filter else {
+            return Vec::new();
+        };
+        let s = &f.summary;
+        std::iter::once(format!(
+            "events: {} of {} reweighted the particles",
+            s.events_used,
+            self.events.len()
+        ))
+        .chain(s.events_ignored.iter().map(|w| format!("  ignored: {w}")))
+        .collect()
+    }
+
+    /// What a user wants after a run: steps, time, distance, and the errors at the
+    /// recording's waypoints when it has them.
+    pub fn headline(&self, rec: &Recording) -> Option<String> {
+        let rows = self.best();
+        let (first, last) = (rows.first()?, rows.last()?);
+        let walked: f64 = rows
+            .windows(2)
+            .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+            .sum();
+        let mut s = format!(
+            "{}: {} steps over {:.1} s, {:.1} m walked ({})",
+            rec.name,
+            rows.len() - 1,
+            last.t - first.t,
+            walked,
+            if self.filter.is_some() {
+                "particle filter on the map"
+            } else {
+                "step-and-heading, no map"
+            }
+        );
+        if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
+            let e = crate::eval::track::waypoint_errors(rows, wps);
+            let st = crate::eval::Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
+            s.push_str(&format!(
+                "\nerror at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
+                st.n,
+                crate::eval::Num(st.mean),
+                crate::eval::Num(st.median),
+                crate::eval::Num(st.max)
+            ));
+        }
+        Some(s)
     }
 }
 

@@ -30,7 +30,7 @@ use nalgebra::{Quaternion, UnitQuaternion};
 use crate::attitude::{self, Calibration, quat};
 use crate::error::Result;
 use crate::events::Event;
-use crate::filter::{FilterSummary, MapFilter, PfSettings, ResolvedStart, Start};
+use crate::filter::{FilterSummary, MapFilter, ResolvedStart, Start};
 use crate::map::{FloorMap, Landmark};
 use crate::pipeline::{HeadingSource, Options};
 use crate::pose::Pose;
@@ -59,11 +59,11 @@ pub enum Update {
     Particles(Vec<[f32; 2]>),
 }
 
-/// The particle filter's part of a [`TrackerSetup`].
+/// The particle filter's part of a [`TrackerSetup`] (its settings are
+/// `options.settings.filter`).
 #[derive(Clone)]
 pub struct MapSetup {
     pub map: Arc<FloorMap>,
-    pub pf: PfSettings,
     /// Landmarks besides the map's own.
     pub extra_landmarks: Vec<Landmark>,
 }
@@ -129,17 +129,19 @@ pub struct Tracker {
 impl Tracker {
     pub fn new(setup: TrackerSetup) -> Result<Tracker> {
         let o = &setup.options;
-        let detector = StepDetector::new(o.detector.clone())?;
-        let length = o
-            .profile
+        let s = &o.settings;
+        s.check()?;
+        let detector = StepDetector::new(s.steps.clone())?;
+        let length = s
+            .length
             .for_walker(o.height_m.or(setup.height_m), setup.person.as_deref())?;
         let mode = setup.carrying_mode.as_deref();
-        let headings = HeadingEstimator::new(o.heading_method.resolve(mode), forward_hint(mode))?;
-        let attitude = match o.heading_source {
-            HeadingSource::Ekf => Some(attitude::run::Filter::new(&o.ekf)?),
+        let headings = HeadingEstimator::new(s.heading.method.resolve(mode), forward_hint(mode))?;
+        let attitude = match s.heading.source {
+            HeadingSource::Ekf => Some(attitude::run::Filter::new(&s.attitude)?),
             HeadingSource::RotationVector => None,
         };
-        let expected = match o.heading_source {
+        let expected = match s.heading.source {
             HeadingSource::Ekf => [true, true, true, false],
             HeadingSource::RotationVector => [false, true, false, true],
         };
@@ -149,7 +151,7 @@ impl Tracker {
             find(SensorKind::Accelerometer),
             find(SensorKind::Magnetometer),
         ];
-        let north = quat::about_up(-o.declination_deg.to_radians());
+        let north = quat::about_up(-s.heading.declination_deg.to_radians());
         Ok(Tracker {
             calib,
             north,
@@ -394,8 +396,10 @@ impl Tracker {
                 .chain(&m.extra_landmarks)
                 .cloned()
                 .collect();
+            let pf = self.setup.options.settings.filter.clone();
+            let smoothing = pf.smoothing;
             match MapFilter::new(
-                m.pf.clone(),
+                pf,
                 &filter_start,
                 t0,
                 first_heading,
@@ -408,7 +412,7 @@ impl Tracker {
                         f.push_event(e);
                     }
                     out.push(Update::Filtered(first));
-                    if m.pf.smoothing != crate::filter::Smoothing::Off {
+                    if smoothing != crate::filter::Smoothing::Off {
                         out.push(Update::Smoothed(first));
                     }
                     self.filter = Some(f);

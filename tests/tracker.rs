@@ -16,16 +16,21 @@ use pdr::tracker::{MapSetup, Tracker, Update};
 /// The reference: every stage over the whole recording at once, with the batch functions
 /// (binary search over the whole attitude track), not the tracker.
 fn reference_steps(rec: &pdr::Recording, o: &Options) -> Vec<pdr::steps::Step> {
-    let mut steps = pdr::steps::detect_steps(rec, &o.detector).unwrap();
-    let person = rec.meta.extra.get("person").map(String::as_str);
-    o.profile
-        .apply(&mut steps, rec.meta.person_height_m, person)
+    let s = &o.settings;
+    let mut steps = pdr::steps::detect_steps(rec, &s.steps).unwrap();
+    let l = &s.length;
+    let terms = l
+        .model
+        .terms(&steps, rec.meta.person_height_m.or(l.height_m))
         .unwrap();
+    for (st, g) in steps.iter_mut().zip(terms) {
+        st.length_m = g.map(|g| l.k * g);
+    }
     let inputs = pdr::attitude::inputs(rec, &o.calibs).unwrap();
-    let att = pdr::attitude::estimate(&inputs, &o.ekf).unwrap();
+    let att = pdr::attitude::estimate(&inputs, &s.attitude).unwrap();
     let mode = rec.meta.carrying_mode.as_deref();
     let acc = rec.require(SensorKind::Accelerometer).unwrap();
-    let method: HeadingMethod = o.heading_method.resolve(mode);
+    let method: HeadingMethod = s.heading.method.resolve(mode);
     let h = step_headings(&steps, &att.t, &att.q, acc, method, forward_hint(mode)).unwrap();
     for (s, h) in steps.iter_mut().zip(h) {
         s.heading = h;
@@ -138,9 +143,9 @@ fn check(trace: &Path, floor: &Path) {
         .unwrap();
     let mut setup = pipeline::setup_for(&rec, &o);
     setup.start = Some(start);
+    setup.options.settings.filter = pf.clone();
     setup.map = Some(MapSetup {
         map: map.clone(),
-        pf: pf.clone(),
         extra_landmarks: Vec::new(),
     });
     let mut tr = Tracker::new(setup).unwrap();

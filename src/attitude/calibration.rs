@@ -175,7 +175,7 @@ pub fn fit_gyro_bias(gyro: &Stream, acc: Option<&Stream>, fitted_on: &str) -> Re
     let windows = still_windows(gyro, acc, 0.1, 0.02);
     let idx: Vec<usize> = windows.iter().flat_map(|r| r.clone()).collect();
     if idx.len() < 50 {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "{fitted_on}: no still period found (the gyroscope bias needs at least 1 s with the phone at rest)"
         )));
     }
@@ -294,7 +294,7 @@ pub(crate) fn normal_equations(
     ys: &[Vector3<f64>],
 ) -> Result<(SMatrix<f64, 10, 10>, Vector3<f64>, f64)> {
     if ys.len() < 10 {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "an ellipsoid fit needs at least 10 samples, got {}",
             ys.len()
         )));
@@ -317,7 +317,7 @@ pub fn fit_ellipsoid_ls(ys: &[Vector3<f64>]) -> Result<Ellipsoid> {
     e[1] = 1.0;
     e[2] = 1.0;
     let not_ellipsoid = || {
-        Error::Usage(
+        Error::Settings(
             "the samples do not lie on an ellipsoid: record the sensor while rotating the phone through all directions".into(),
         )
     };
@@ -453,7 +453,7 @@ pub fn fit_ellipsoid(ys: &[Vector3<f64>], solver: EllipsoidSolver) -> Result<Ell
         #[cfg(feature = "sdp")]
         EllipsoidSolver::Sdp => super::sdp::fit_ellipsoid_sdp(ys),
         #[cfg(not(feature = "sdp"))]
-        EllipsoidSolver::Sdp => Err(Error::Usage(
+        EllipsoidSolver::Sdp => Err(Error::Settings(
             "this pdr was built without the `sdp` feature; build it with `cargo build --release --features sdp` (needs libopenblas-dev and gfortran), or use the least-squares solver (ls)".into(),
         )),
     }
@@ -475,7 +475,7 @@ pub fn fit_ellipsoid_calibration(
     let s = scale.unwrap_or(radius);
     let l =
         el.d.try_inverse()
-            .ok_or_else(|| Error::Usage("degenerate ellipsoid".into()))?
+            .ok_or_else(|| Error::Settings("degenerate ellipsoid".into()))?
             * s;
     let mean_norm = ys.iter().map(|y| y.norm()).sum::<f64>() / ys.len() as f64;
     let before = (ys
@@ -490,12 +490,12 @@ pub fn fit_ellipsoid_calibration(
     let after = el.residual(&ys);
     let what = sensor.name();
     if coverage < MIN_COVERAGE {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "{fitted_on}: the {what} samples cover too few orientations for an ellipsoid fit (coverage {coverage:.3}, needs {MIN_COVERAGE}): record the phone turned through every orientation (a slow figure eight for a magnetometer; still in each of six orientations, each face up and down, for an accelerometer)"
         )));
     }
     if after > before {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "{fitted_on}: the fit would make the {what} samples fit a sphere worse ({:.2} % → {:.2} %), so no calibration is written: the recording does not constrain it; record the phone turned through every orientation",
             100.0 * before,
             100.0 * after
@@ -557,7 +557,7 @@ pub fn fit_accelerometer(
 ) -> Result<(Calibration, Stream)> {
     let still = still_accelerometer(raw, STILL_WINDOW_S, STILL_MAX_SD);
     if still.len() < MIN_STILL_SAMPLES {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "{fitted_on}: too few still accelerometer samples ({}, needs {MIN_STILL_SAMPLES}): hold the phone still for a few seconds in each of many orientations",
             still.len()
         )));
@@ -660,7 +660,7 @@ pub(crate) mod tests {
         let r = fit_ellipsoid_ls(&ys);
         assert!(r.is_err() || r.unwrap().residual(&ys).is_finite());
         let too_few = fit_ellipsoid_ls(&ys[..5]);
-        assert!(matches!(too_few, Err(Error::Usage(_))));
+        assert!(matches!(too_few, Err(Error::Settings(_))));
     }
 
     #[test]

@@ -25,7 +25,7 @@ pub struct Wmm {
 /// `date` as `YYYY-MM-DD`.
 pub fn wmm(lat_deg: f64, lon_deg: f64, altitude_m: f64, date: &str) -> Result<Wmm> {
     let bad = || {
-        Error::Usage(format!(
+        Error::Settings(format!(
             "a date is written YYYY-MM-DD (e.g. 2024-05-31); got '{date}'"
         ))
     };
@@ -42,7 +42,7 @@ pub fn wmm(lat_deg: f64, lon_deg: f64, altitude_m: f64, date: &str) -> Result<Wm
         date,
     )
     .map_err(|e| {
-        Error::Usage(format!(
+        Error::Settings(format!(
             "the World Magnetic Model cannot give the declination there and then: {e}"
         ))
     })?;

@@ -153,7 +153,7 @@ impl EkfSettings {
         match name {
             "default" | "pdr" => Ok(Self::default()),
             "thesis" => Ok(Self::thesis()),
-            _ => Err(Error::Usage(format!(
+            _ => Err(Error::Settings(format!(
                 "unknown attitude preset '{name}'; use default or thesis"
             ))),
         }
@@ -205,7 +205,7 @@ impl EkfSettings {
             && pos(self.init_window_s)
             && pos(self.init_sd))
         {
-            return Err(Error::Usage(
+            return Err(Error::Settings(
                 "attitude settings: noises, gates, gravity and init_* must be positive".into(),
             ));
         }

@@ -37,7 +37,7 @@ pub fn raw_stream(rec: &Recording, sensor: SensorKind) -> Result<(SensorKind, St
             SensorKind::Accelerometer,
         ),
         other => {
-            return Err(Error::Usage(format!(
+            return Err(Error::Settings(format!(
                 "{} cannot be calibrated; use gyro, acc or mag",
                 other.name()
             )));
@@ -87,7 +87,7 @@ fn platform(rec: &Recording, cal: SensorKind, uncal: SensorKind) -> Result<(Stre
     Err(rec
         .require(cal)
         .err()
-        .unwrap_or_else(|| Error::Usage(format!("no {} stream", cal.name()))))
+        .unwrap_or_else(|| Error::Settings(format!("no {} stream", cal.name()))))
 }
 
 /// Chooses and corrects the streams: a calibration for a sensor (from `pdr calibrate`)

@@ -57,13 +57,13 @@ pub fn fit_ellipsoid_sdp(ys: &[Vector3<f64>]) -> Result<Ellipsoid> {
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| Error::Usage(format!("the SDP solver could not be set up ({e:?})")))?;
+        .map_err(|e| Error::Settings(format!("the SDP solver could not be set up ({e:?})")))?;
     solver.solve();
     if !matches!(
         solver.solution.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved
     ) {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "the SDP of the ellipsoid fit did not solve: {:?}",
             solver.solution.status
         )));
@@ -72,7 +72,7 @@ pub fn fit_ellipsoid_sdp(ys: &[Vector3<f64>]) -> Result<Ellipsoid> {
     let am = Matrix3::new(x[0], x[1], x[3], x[1], x[2], x[4], x[3], x[4], x[5]);
     let bv = Vector3::new(x[6], x[7], x[8]);
     let el = ellipsoid_from_quadric(&am, &bv, x[9]).ok_or_else(|| {
-        Error::Usage("the SDP solution is on the boundary of the PSD cone: the samples do not cover the ellipsoid".into())
+        Error::Settings("the SDP solution is on the boundary of the PSD cone: the samples do not cover the ellipsoid".into())
     })?;
     Ok(Ellipsoid {
         d: el.d * s,

@@ -2,10 +2,15 @@
 //! waypoint but the first, the estimate interpolated linearly at the waypoint's time, with
 //! the distance walked to it along the waypoint polyline.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
+use super::{Num, Stats};
+use crate::error::{Error, Result};
+use crate::pipeline::TrackRun;
 use crate::pose::{Pose, position_at};
-use crate::recording::Waypoint;
+use crate::recording::{Recording, Waypoint};
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct WaypointError {
@@ -30,4 +35,294 @@ pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointEr
         }
     }
     out
+}
+
+/// The trajectories compared, in table order: key and column heading.
+pub const METHODS: [(&str, &str); 3] = [("shs", "SHS"), ("filter", "PF"), ("smoothed", "smooth")];
+
+/// One recording's errors at its waypoints, per trajectory of [`METHODS`] it has.
+#[derive(Clone, Debug, Serialize)]
+pub struct RecordingScore {
+    pub name: String,
+    pub floor: Option<String>,
+    /// Per method key, its errors' statistics.
+    pub stats: BTreeMap<&'static str, Stats>,
+    pub recoveries: usize,
+    pub wall_passes: usize,
+    /// The filter's heading offset (degrees) and step-length scale at the end: mean, sd.
+    pub offset_deg: Option<[f64; 2]>,
+    pub scale: Option<[f64; 2]>,
+    pub mean_particles: Option<f64>,
+    /// Per method, the error at each waypoint.
+    #[serde(skip)]
+    pub errors: Vec<Vec<WaypointError>>,
+}
+
+/// The waypoints of `rec` to score against: an error that batch runs skip (not fail on)
+/// when there are fewer than two.
+pub fn waypoints_of(rec: &Recording) -> Result<&[Waypoint]> {
+    match rec.truth.waypoints.as_deref() {
+        Some(w) if w.len() >= 2 => Ok(w),
+        _ => Err(Error::no_truth(
+            &rec.source,
+            "has fewer than two waypoints or positions to evaluate against",
+        )),
+    }
+}
+
+/// Scores a run of [`crate::pipeline::track`] on its recording's waypoints.
+pub fn score_run(rec: &Recording, run: &TrackRun) -> Result<RecordingScore> {
+    let wps = waypoints_of(rec)?;
+    let mut errors = vec![waypoint_errors(&run.shs, wps)];
+    if let Some(f) = &run.filter {
+        errors.push(waypoint_errors(&f.track, wps));
+        if let Some(sm) = &f.smoothed {
+            errors.push(waypoint_errors(sm, wps));
+        }
+    }
+    let stats = errors
+        .iter()
+        .zip(METHODS)
+        .map(|(e, (k, _))| {
+            (
+                k,
+                Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>()),
+            )
+        })
+        .collect();
+    let s = run.filter.as_ref().map(|f| &f.summary);
+    Ok(RecordingScore {
+        name: rec.name.clone(),
+        floor: rec.meta.extra.get("floor").cloned(),
+        stats,
+        recoveries: s.map_or(0, |s| s.recoveries),
+        wall_passes: s.map_or(0, |s| s.wall_passes),
+        offset_deg: s.map(|s| s.offset_deg),
+        scale: s.map(|s| s.scale),
+        mean_particles: s.map(|s| s.mean_particles),
+        errors,
+    })
+}
+
+/// Errors pooled over recordings: all, per floor, and by distance walked.
+#[derive(Clone, Debug)]
+pub struct Pooled {
+    /// How many of [`METHODS`] the recordings have.
+    pub methods: usize,
+    /// Group name and, per method, the statistics of its errors.
+    pub groups: Vec<(String, Vec<Stats>)>,
+    pub recoveries: usize,
+    pub wall_passes: usize,
+}
+
+/// The distance-walked groups: label, from, to (m along the waypoint polyline).
+pub const WALKED: [(&str, f64, f64); 3] = [
+    ("walked 0-20 m", 0.0, 20.0),
+    ("walked 20-50 m", 20.0, 50.0),
+    ("walked > 50 m", 50.0, f64::INFINITY),
+];
+
+pub fn pool(rows: &[RecordingScore]) -> Pooled {
+    let methods = rows.iter().map(|r| r.errors.len()).max().unwrap_or(1);
+    let pooled = |m: usize, f: &dyn Fn(&RecordingScore, &WaypointError) -> bool| {
+        Stats::of(
+            &rows
+                .iter()
+                .flat_map(|r| {
+                    r.errors
+                        .get(m)
+                        .into_iter()
+                        .flatten()
+                        .filter(|e| f(r, e))
+                        .map(|e| e.error_m)
+                })
+                .collect::<Vec<_>>(),
+        )
+    };
+    type Select<'a> = Box<dyn Fn(&RecordingScore, &WaypointError) -> bool + 'a>;
+    let mut selections: Vec<(String, Select)> = vec![("all".into(), Box::new(|_, _| true))];
+    let mut floors: Vec<String> = rows.iter().filter_map(|r| r.floor.clone()).collect();
+    floors.sort();
+    floors.dedup();
+    for fl in floors {
+        let name = format!("floor {fl}");
+        selections.push((
+            name,
+            Box::new(move |r, _| r.floor.as_deref() == Some(fl.as_str())),
+        ));
+    }
+    for (label, lo, hi) in WALKED {
+        selections.push((
+            label.into(),
+            Box::new(move |_, e| e.walked_m >= lo && e.walked_m < hi),
+        ));
+    }
+    Pooled {
+        methods,
+        groups: selections
+            .iter()
+            .map(|(k, f)| {
+                (
+                    k.clone(),
+                    (0..methods).map(|m| pooled(m, f.as_ref())).collect(),
+                )
+            })
+            .collect(),
+        recoveries: rows.iter().map(|r| r.recoveries).sum(),
+        wall_passes: rows.iter().map(|r| r.wall_passes).sum(),
+    }
+}
+
+impl Pooled {
+    /// `{method: {group: stats}}`.
+    pub fn json(&self) -> serde_json::Value {
+        let mut pooled = serde_json::Map::new();
+        for (m, (key, _)) in METHODS.iter().enumerate().take(self.methods) {
+            let g: BTreeMap<_, _> = self.groups.iter().map(|(k, s)| (k.clone(), s[m])).collect();
+            pooled.insert((*key).into(), serde_json::to_value(g).expect("json"));
+        }
+        serde_json::Value::Object(pooled)
+    }
+
+    /// Each method's pooled errors, for a CDF plot.
+    pub fn curves(&self, rows: &[RecordingScore]) -> Vec<(&'static str, Vec<f64>)> {
+        METHODS
+            .iter()
+            .take(self.methods)
+            .enumerate()
+            .map(|(m, (_, name))| {
+                let e = rows
+                    .iter()
+                    .flat_map(|r| r.errors.get(m).into_iter().flatten().map(|e| e.error_m))
+                    .collect();
+                (*name, e)
+            })
+            .collect()
+    }
+
+    /// The waypoints pooled (of the first method).
+    pub fn n(&self) -> usize {
+        self.groups.first().map_or(0, |g| g.1[0].n)
+    }
+
+    /// One CSV row per recording: name, floor, n, and mean/median/p75/p90/max per method.
+    pub fn rows_csv(&self, rows: &[RecordingScore]) -> String {
+        let mut text = String::from("name,floor,n");
+        for (k, _) in METHODS.iter().take(self.methods) {
+            for q in ["mean", "median", "p75", "p90", "max"] {
+                text.push_str(&format!(",{k}_{q}"));
+            }
+        }
+        text.push('\n');
+        for r in rows {
+            let n = r.errors.first().map_or(0, |e| e.len());
+            text.push_str(&format!(
+                "{},{},{n}",
+                r.name,
+                r.floor.as_deref().unwrap_or("")
+            ));
+            for (k, _) in METHODS.iter().take(self.methods) {
+                match r.stats.get(k) {
+                    Some(s) => text.push_str(&format!(
+                        ",{:.3},{:.3},{:.3},{:.3},{:.3}",
+                        s.mean, s.median, s.p75, s.p90, s.max
+                    )),
+                    None => text.push_str(",,,,,"),
+                }
+            }
+            text.push('\n');
+        }
+        text
+    }
+
+    /// The tables `pdr eval track` prints: one row per recording (n and each method's
+    /// mean), then the pooled statistics per group.
+    pub fn table(&self, rows: &[RecordingScore]) -> String {
+        use std::fmt::Write;
+        let mut o = String::new();
+        let methods = &METHODS[..self.methods];
+        let captions = [
+            "SHS: step-and-heading, no map",
+            "PF: particle filter on the map",
+            "smooth: the filter's smoothed trajectory",
+        ];
+        let _ = writeln!(
+            o,
+            "error at waypoints, metres ({})",
+            captions[..self.methods].join("; ")
+        );
+        let w = rows
+            .iter()
+            .map(|r| r.name.chars().count())
+            .max()
+            .unwrap_or(9)
+            .max(9);
+        let _ = write!(o, "{:<w$} {:<6} {:>4}", "recording", "floor", "n");
+        for (_, name) in methods {
+            let _ = write!(o, " {:>11}", format!("{name} mean"));
+        }
+        o.push('\n');
+        for r in rows {
+            let _ = write!(
+                o,
+                "{:<w$} {:<6} {:>4}",
+                r.name,
+                r.floor.as_deref().unwrap_or("-"),
+                r.errors.first().map_or(0, |e| e.len())
+            );
+            for (k, _) in methods {
+                let _ = write!(
+                    o,
+                    " {:>11.2}",
+                    Num(r.stats.get(k).map_or(f64::NAN, |s| s.mean))
+                );
+            }
+            o.push('\n');
+        }
+        o.push('\n');
+        let _ = write!(o, "{:<18} {:>5}", "pooled", "");
+        for (_, name) in methods {
+            let _ = write!(o, " | {name:<34}");
+        }
+        o.push('\n');
+        let _ = write!(o, "{:<18} {:>5}", "", "n");
+        for _ in methods {
+            let _ = write!(
+                o,
+                " | {:>6} {:>6} {:>6} {:>6} {:>6}",
+                "mean", "median", "p75", "p90", "max"
+            );
+        }
+        o.push('\n');
+        for (k, st) in &self.groups {
+            let _ = write!(o, "{:<18} {:>5}", k, st[0].n);
+            for s in st {
+                let _ = write!(
+                    o,
+                    " | {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2}",
+                    Num(s.mean),
+                    Num(s.median),
+                    Num(s.p75),
+                    Num(s.p90),
+                    Num(s.max)
+                );
+            }
+            o.push('\n');
+        }
+        if self.wall_passes > 0 {
+            let _ = writeln!(
+                o,
+                "every particle's step crossed a wall at {} step(s): the cloud was let through",
+                self.wall_passes
+            );
+        }
+        if self.recoveries > 0 {
+            let _ = writeln!(
+                o,
+                "the cloud was stuck against walls and re-seeded {} time(s)",
+                self.recoveries
+            );
+        }
+        o
+    }
 }

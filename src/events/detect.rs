@@ -20,7 +20,8 @@ pub enum WatchClock {
 }
 
 /// Which device's gyroscope is the wrist for door detection.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Wrist {
     /// The second device (a watch), if the recording has one.
     Watch,

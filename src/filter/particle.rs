@@ -219,7 +219,7 @@ impl ParticleFilter {
             }
             Start::Anywhere => {
                 if grid.free_fraction() <= 0.0 {
-                    return Err(Error::Usage(
+                    return Err(Error::Settings(
                         "the map has no free cell to start the particles on".into(),
                     ));
                 }
@@ -231,7 +231,7 @@ impl ParticleFilter {
 
     fn empty(settings: PfSettings, start: [f64; 2]) -> Result<Self> {
         if settings.particles == 0 {
-            return Err(Error::Usage(
+            return Err(Error::Settings(
                 "the particle filter needs at least one particle".into(),
             ));
         }

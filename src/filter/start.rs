@@ -10,9 +10,10 @@ use crate::recording::{Recording, SensorKind};
 use super::particle::Start;
 
 /// Where a walk starts, before it is resolved against a recording.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum StartSpec {
     /// The recording's first ground-truth position (and its time); nothing else of the truth.
+    #[default]
     FirstWaypoint,
     /// Nowhere known: the filter spreads particles over the map (global localisation); the
     /// step-and-heading path starts at the first waypoint, or at 0,0 without one.
@@ -27,7 +28,7 @@ impl FromStr for StartSpec {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         let bad = |why: &str| {
-            Error::Usage(format!(
+            Error::Settings(format!(
                 "a start is first-waypoint, anywhere, x,y or x,y,heading (metres, degrees clockwise from north), e.g. 12.5,-3 or 12.5,-3,90; '{s}' {why}"
             ))
         };
@@ -115,13 +116,13 @@ pub fn check_on_map(p: [f64; 2], grid: &Grid) -> Result<()> {
     let (w, h) = grid.size_m();
     let o = grid.origin;
     if !(p[0].is_finite() && p[1].is_finite()) {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "the start ({}, {}) is not a finite point",
             p[0], p[1]
         )));
     }
     if p[0] < o[0] || p[0] > o[0] + w || p[1] < o[1] || p[1] > o[1] + h {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "the start ({:.2}, {:.2}) is outside the map, which spans x {:.1}..{:.1} m and y {:.1}..{:.1} m",
             p[0],
             p[1],
@@ -154,7 +155,7 @@ pub fn check_start(p: [f64; 2], radius_m: f64, grid: &Grid) -> Result<()> {
             }
         }
     }
-    Err(Error::Usage(format!(
+    Err(Error::Settings(format!(
         "the start ({:.2}, {:.2}) is inside a wall or obstacle: no walkable cell within {r:.1} m of it",
         p[0], p[1]
     )))

@@ -24,7 +24,7 @@ pub fn find_recordings(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
         }
     }
     if out.is_empty() {
-        return Err(Error::Usage("no recordings given".into()));
+        return Err(Error::Settings("no recordings given".into()));
     }
     Ok(out)
 }

@@ -26,7 +26,7 @@ impl std::str::FromStr for OutputFormat {
             "csv" => Ok(OutputFormat::Csv),
             "tum" => Ok(OutputFormat::Tum),
             "geojson" | "json" => Ok(OutputFormat::Geojson),
-            _ => Err(Error::Usage(format!(
+            _ => Err(Error::Settings(format!(
                 "unknown trajectory format '{s}': csv, tum or geojson"
             ))),
         }
@@ -70,7 +70,7 @@ pub fn trajectory_text(
     match format {
         OutputFormat::Geojson => {
             let geo = geo.ok_or_else(|| {
-                Error::Usage(
+                Error::Settings(
                     "GeoJSON output needs a map with a geographic reference (an ILC floor folder with geojson_map.json, or a lon/lat GeoJSON plan); write .csv or .tum instead".into(),
                 )
             })?;

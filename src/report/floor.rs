@@ -174,6 +174,34 @@ fn draw(
     Ok(())
 }
 
+/// A run's trajectories (the filter's best and the step-and-heading path) with the
+/// recording's waypoints on `map`, or without a map on a blank metric grid around them.
+pub fn plot_run(
+    path: &Path,
+    rec: &crate::Recording,
+    map: Option<&FloorMap>,
+    run: &crate::pipeline::TrackRun,
+) -> Result<()> {
+    let wps = rec.truth.waypoints.as_deref().unwrap_or(&[]);
+    let filter = run.filter.as_ref().map_or(&[][..], |f| f.best());
+    let blank;
+    let map = match map {
+        Some(m) => m,
+        None => {
+            let pts: Vec<[f64; 2]> = run
+                .shs
+                .iter()
+                .map(|p| [p.x, p.y])
+                .chain(wps.iter().map(|w| [w.x, w.y]))
+                .collect();
+            blank = FloorMap::blank(&pts, 10.0);
+            &blank
+        }
+    };
+    let title = trajectory_title(&rec.name, map, &run.shs, filter, wps);
+    plot_trajectories(path, map, &run.shs, filter, wps, &title)
+}
+
 /// The filter's and the step-and-heading trajectories with the ground truth on the plan,
 /// cropped to the walk (`pdr track --plot`, `pdr demo`): the true path as a line through
 /// the waypoints in time order, the start (green) and the end (black), and `title` above.

@@ -73,7 +73,7 @@ fn floor_png(map: &FloorMap) -> Result<String> {
         &mut std::io::Cursor::new(&mut bytes),
         image::ImageFormat::Png,
     )
-    .map_err(|e| Error::Usage(format!("cannot encode the floor plan: {e}")))?;
+    .map_err(|e| Error::Settings(format!("cannot encode the floor plan: {e}")))?;
     Ok(format!(
         "data:image/png;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(bytes)

@@ -7,12 +7,16 @@ pub mod headings;
 pub mod html;
 pub mod sphere;
 pub mod step_stages;
+pub mod track_report;
 
 pub use cdf::plot_error_cdf;
-pub use floor::{Overlay, plot_floor, plot_floor_zoomed, plot_trajectories, trajectory_title};
+pub use floor::{
+    Overlay, plot_floor, plot_floor_zoomed, plot_run, plot_trajectories, trajectory_title,
+};
 pub use headings::plot_headings;
 pub use sphere::plot_sphere;
 pub use step_stages::plot_step_stages;
+pub use track_report::write_track_report;
 
 use std::path::Path;
 

@@ -73,14 +73,14 @@ where
         |e: &dyn std::fmt::Display| Error::invalid(path, format!("cannot draw the plot: {e}"));
     let (t0, t1) = window;
     if t1 <= t0 {
-        return Err(Error::Usage(format!("empty plot window {t0}..{t1}")));
+        return Err(Error::Settings(format!("empty plot window {t0}..{t1}")));
     }
     let x0 = t0 - t_origin;
     let x1 = t1 - t_origin;
     let inside = |t: f64| t >= t0 && t <= t1;
     let front: Vec<usize> = (0..trace.t.len()).filter(|&i| inside(trace.t[i])).collect();
     if front.is_empty() {
-        return Err(Error::Usage(format!(
+        return Err(Error::Settings(format!(
             "no samples in the plot window {x0:.1}..{x1:.1} s"
         )));
     }

@@ -138,12 +138,12 @@ pub fn simulate(map: &FloorMap, route: Option<&[[f64; 2]]>, s: &SimSettings) -> 
 
 fn fixed_route(map: &FloorMap, r: &[[f64; 2]]) -> Result<Vec<Leg>> {
     if r.len() < 2 {
-        return Err(Error::Usage("a route needs at least two points".into()));
+        return Err(Error::Settings("a route needs at least two points".into()));
     }
     let mut legs = Vec::new();
     for w in r.windows(2) {
         let path = route::plan(&map.grid, w[0], w[1]).ok_or_else(|| {
-            Error::Usage(format!(
+            Error::Settings(format!(
                 "no walkable path from {:.2},{:.2} to {:.2},{:.2} on the map",
                 w[0][0], w[0][1], w[1][0], w[1][1]
             ))
@@ -179,7 +179,7 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
         .filter_map(|l| door_sides(map, [l.x, l.y]))
         .collect();
     if doors.is_empty() {
-        return Err(Error::Usage(
+        return Err(Error::Settings(
             "the map has no doors to walk through: give a route (points x,y) or a map with door landmarks".into(),
         ));
     }
@@ -661,7 +661,7 @@ impl Simulation {
             let _ = writeln!(ev, "{t:.3},{k}");
         }
         put("truth_events.csv", ev)?;
-        let toml = toml::to_string(&self.settings).map_err(|e| Error::Usage(e.to_string()))?;
+        let toml = toml::to_string(&self.settings).map_err(|e| Error::Settings(e.to_string()))?;
         put(
             "sim.toml",
             format!(

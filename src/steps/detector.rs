@@ -166,14 +166,14 @@ impl DetectorSettings {
         match name {
             "default" | "pdr" => Ok(Self::default()),
             "thesis" => Ok(Self::thesis()),
-            _ => Err(Error::Usage(format!(
+            _ => Err(Error::Settings(format!(
                 "unknown preset '{name}'; use default, stop-and-go or thesis"
             ))),
         }
     }
 
     fn check(&self) -> Result<()> {
-        let bad = |m: &str| Err(Error::Usage(format!("step detector settings: {m}")));
+        let bad = |m: &str| Err(Error::Settings(format!("step detector settings: {m}")));
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if !pos(self.rate_hz) {
             return bad("rate_hz must be positive");
@@ -681,7 +681,7 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            assert!(matches!(StepDetector::new(bad), Err(Error::Usage(_))));
+            assert!(matches!(StepDetector::new(bad), Err(Error::Settings(_))));
         }
         assert!(DetectorSettings::preset("nope").is_err());
         assert_eq!(

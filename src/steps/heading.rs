@@ -105,7 +105,7 @@ pub fn step_headings(
     hint: Option<Vector3<f64>>,
 ) -> Result<Vec<Option<f64>>> {
     if method == HeadingMethod::Auto {
-        return Err(Error::Usage("resolve the heading method first".into()));
+        return Err(Error::Settings("resolve the heading method first".into()));
     }
     let samples: Vec<(f64, [f64; 3])> = acc.rows().map(|(t, r)| (t, [r[0], r[1], r[2]])).collect();
     let mut out = Vec::with_capacity(steps.len());
@@ -162,7 +162,7 @@ impl HeadingEstimator {
     /// `method` must be resolved (not `auto`); `hint` as for [`step_headings`].
     pub fn new(method: HeadingMethod, hint: Option<Vector3<f64>>) -> Result<Self> {
         if method == HeadingMethod::Auto {
-            return Err(Error::Usage("resolve the heading method first".into()));
+            return Err(Error::Settings("resolve the heading method first".into()));
         }
         Ok(HeadingEstimator {
             method,

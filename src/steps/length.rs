@@ -60,7 +60,7 @@ impl LengthModel {
         let h = match (self.needs_height(), height_m) {
             (true, Some(h)) => crate::config::check_height(h)?,
             (true, None) => {
-                return Err(Error::Usage(
+                return Err(Error::Settings(
                     "the tian model needs the person's height in metres, and neither the settings nor the recording state it".into(),
                 ));
             }
@@ -189,7 +189,7 @@ pub fn fit(
     height_m: Option<f64>,
 ) -> Result<Profile> {
     let all: Vec<&FitWalk> = walks.iter().collect();
-    let k = fit_k(&all).ok_or_else(|| Error::Usage("no walks with steps to fit K on".into()))?;
+    let k = fit_k(&all).ok_or_else(|| Error::Settings("no walks with steps to fit K on".into()))?;
     let mut pp = BTreeMap::new();
     if per_person {
         let mut by: BTreeMap<&str, Vec<&FitWalk>> = BTreeMap::new();

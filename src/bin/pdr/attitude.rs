@@ -6,9 +6,10 @@ use pdr::attitude::{self, Calibration, EkfSettings};
 
 #[derive(clap::Args, Clone)]
 pub struct AttitudeOpts {
-    /// Attitude filter preset: default (pdr's) or thesis (Kok et al. 2017 as in the thesis).
-    #[arg(long, default_value = "default", value_name = "P")]
-    pub attitude_preset: String,
+    /// Attitude filter preset: default (pdr's) or thesis (Kok et al. 2017 as in the thesis)
+    /// [default: default, or the settings file's].
+    #[arg(long, value_name = "P")]
+    pub attitude_preset: Option<String>,
     /// A TOML file with attitude filter settings on top of the preset (see docs/settings.md).
     #[arg(long, value_name = "FILE")]
     pub attitude_settings: Option<PathBuf>,
@@ -70,18 +71,24 @@ impl North {
 }
 
 impl AttitudeOpts {
+    /// The preset with the settings file on top, and the calibrations.
     pub fn load(&self) -> pdr::Result<(EkfSettings, Vec<Calibration>)> {
-        let s = crate::common::toml_settings(
-            EkfSettings::preset(&self.attitude_preset)?,
-            self.attitude_settings.as_deref(),
-            "attitude settings",
-        )?;
-        let c = self
-            .calib
-            .iter()
-            .map(|p| Calibration::load(p))
-            .collect::<pdr::Result<Vec<_>>>()?;
+        let mut s = EkfSettings::default();
+        let c = self.apply(&mut s)?;
         Ok((s, c))
+    }
+
+    /// `s` with these options on top (a preset replaces it, a settings file overlays it);
+    /// returns the calibrations.
+    pub fn apply(&self, s: &mut EkfSettings) -> pdr::Result<Vec<Calibration>> {
+        if let Some(p) = &self.attitude_preset {
+            *s = EkfSettings::preset(p)?;
+        }
+        if let Some(f) = &self.attitude_settings {
+            *s = pdr::settings::overlay_file(s.clone(), f, "attitude settings")?;
+        }
+        pdr::settings::check_attitude(s)?;
+        self.calib.iter().map(|p| Calibration::load(p)).collect()
     }
 }
 
@@ -174,7 +181,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 }
             }
         }
-        Some(_) => return Err(pdr::Error::Usage("--rate must be positive".into())),
+        Some(_) => return Err(pdr::Error::Settings("--rate must be positive".into())),
         None => {
             for (t, q) in track.t.iter().zip(&track.q) {
                 row(*t, *q);

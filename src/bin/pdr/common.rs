@@ -60,27 +60,38 @@ pub fn check_ext(path: Option<&Path>, exts: &[&str]) -> Result<(), Error> {
 /// The step detector's options, named alike in every command that detects steps.
 #[derive(clap::Args, Clone, Debug)]
 pub struct StepOpts {
-    /// Step detector preset: default (pdr's) or thesis (van Ingen 2020 / Salvi et al. 2018).
-    #[arg(long, default_value = "default", value_name = "P")]
-    pub step_preset: String,
+    /// Step detector preset: default (pdr's), stop-and-go or thesis (van Ingen 2020 /
+    /// Salvi et al. 2018) [default: default, or the settings file's].
+    #[arg(long, value_name = "P")]
+    pub step_preset: Option<String>,
     /// A TOML file with step detector settings on top of the preset (see docs/settings.md).
     #[arg(long, value_name = "FILE")]
     pub step_settings: Option<PathBuf>,
 }
 
 impl StepOpts {
+    /// The default preset with these options on top.
     pub fn load(&self) -> Result<DetectorSettings, Error> {
-        detector_settings(&self.step_preset, self.step_settings.as_deref())
+        let mut s = DetectorSettings::default();
+        self.apply(&mut s)?;
+        Ok(s)
     }
-}
 
-/// Detector settings: a preset, then a TOML file's values on top.
-pub fn detector_settings(preset: &str, file: Option<&Path>) -> Result<DetectorSettings, Error> {
-    toml_settings(
-        DetectorSettings::preset(preset)?,
-        file,
-        "step detector settings",
-    )
+    /// The preset's name, as reports print it.
+    pub fn preset_name(&self) -> &str {
+        self.step_preset.as_deref().unwrap_or("default")
+    }
+
+    /// `s` with these options on top: a preset replaces it, a settings file overlays it.
+    pub fn apply(&self, s: &mut DetectorSettings) -> Result<(), Error> {
+        if let Some(p) = &self.step_preset {
+            *s = DetectorSettings::preset(p)?;
+        }
+        if let Some(f) = &self.step_settings {
+            *s = pdr::settings::overlay_file(s.clone(), f, "step detector settings")?;
+        }
+        pdr::settings::check_steps(s)
+    }
 }
 
 /// Any settings struct: the preset's values, then a TOML file's keys on top (unknown keys
@@ -89,40 +100,10 @@ pub fn toml_settings<T>(preset: T, file: Option<&Path>, what: &str) -> Result<T,
 where
     T: serde::Serialize + serde::de::DeserializeOwned,
 {
-    let Some(f) = file else {
-        return Ok(preset);
-    };
-    let text = pdr::io::text::read_text(f)?;
-    let over: toml::Table = toml::from_str(&text).map_err(|e| {
-        Error::parse(
-            f,
-            pdr::config::line_of(&text, e.span().map(|s| s.start)),
-            e.message().to_string(),
-        )
-    })?;
-    // Merge as JSON, which (unlike TOML) keeps the preset's `None`s as nulls.
-    let mut merged = serde_json::to_value(&preset).map_err(|e| Error::Usage(e.to_string()))?;
-    let over = serde_json::to_value(&over).map_err(|e| Error::Usage(e.to_string()))?;
-    if let (Some(m), Some(o)) = (merged.as_object_mut(), over.as_object()) {
-        for (k, v) in o {
-            m.insert(k.clone(), v.clone());
-        }
+    match file {
+        Some(f) => pdr::settings::overlay_file(preset, f, what),
+        None => Ok(preset),
     }
-    serde_json::from_value(merged).map_err(|e| {
-        // The merged value has no spans: point at the line of the key the message names.
-        let msg = e.to_string();
-        let key = msg.split('`').nth(1).unwrap_or("");
-        let line = text
-            .lines()
-            .position(|l| {
-                // The key itself, not a longer one that starts with it.
-                !key.is_empty()
-                    && l.split_once('=')
-                        .is_some_and(|(k, _)| k.trim().trim_matches('"') == key)
-            })
-            .map_or(1, |i| i + 1);
-        Error::parse(f, line, format!("bad {what}: {msg}"))
-    })
 }
 
 /// Prints an error on stderr, with the command-line flag that helps where the library's
@@ -202,7 +183,8 @@ pub fn finish(r: Result<(), Error>) -> u8 {
         Ok(()) => 0,
         Err(e) => {
             print_error(&e);
-            e.exit_code() as u8
+            // Every library error is bad input or usage (see the README's exit codes).
+            2
         }
     }
 }
@@ -304,7 +286,7 @@ pub fn write_rows_csv<T: serde::Serialize>(path: Option<&Path>, rows: &[T]) -> R
 /// A `START:END` window in seconds (`flag` names the option in the message).
 pub fn parse_window(w: &str, flag: &str) -> Result<(f64, f64), Error> {
     let bad = || {
-        Error::Usage(format!(
+        Error::Settings(format!(
             "{flag} wants START:END in seconds since the first sample, e.g. 10:22; got '{w}'"
         ))
     };

@@ -23,7 +23,7 @@ pub enum EvalCommand {
     /// direction of motion (e.g. the motion capture of the attitude data).
     Headings(HeadingsArgs),
     /// Trajectories against ground-truth waypoints (e.g. the ILC traces).
-    Track(Box<crate::track::EvalArgs>),
+    Track(Box<crate::eval_track::EvalArgs>),
     /// Detected events against the true ones (e.g. simulated walks).
     Events(crate::events::EvalArgs),
 }
@@ -188,7 +188,7 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Distance(a) => dist(a),
         EvalCommand::Attitude(a) => crate::eval_attitude::run(a),
         EvalCommand::Headings(a) => crate::eval_attitude::headings(a),
-        EvalCommand::Track(a) => crate::track::eval(*a),
+        EvalCommand::Track(a) => crate::eval_track::eval(*a),
         EvalCommand::Events(a) => crate::events::eval(a),
     }
 }
@@ -279,7 +279,7 @@ fn steps(a: StepsArgs) -> u8 {
         });
         let res = match pick {
             Some(r) => plot(&a, &settings, r, out),
-            None => Err(pdr::Error::Usage(
+            None => Err(pdr::Error::Settings(
                 "--plot-recording matches no evaluated recording".into(),
             )),
         };
@@ -298,7 +298,7 @@ fn steps(a: StepsArgs) -> u8 {
     }
     if a.common.json {
         let v = serde_json::json!({
-            "preset": a.common.step.step_preset,
+            "preset": a.common.step.preset_name(),
             "tolerance_s": a.tolerance,
             "truth_debounce_s": a.truth_debounce,
             "settings": settings,
@@ -342,7 +342,7 @@ fn steps(a: StepsArgs) -> u8 {
         };
         println!(
             "\npreset {}, tolerance ±{} s{}",
-            a.common.step.step_preset,
+            a.common.step.preset_name(),
             a.tolerance,
             if a.truth_debounce > 0.0 {
                 format!(", truth debounced at {} s", a.truth_debounce)
@@ -401,7 +401,10 @@ fn plot(
     };
     let title = format!(
         "{} — preset {} ({} detected, {} true)",
-        row.name, a.common.step.step_preset, row.score.detected, row.score.truth
+        row.name,
+        a.common.step.preset_name(),
+        row.score.detected,
+        row.score.truth
     );
     pdr::report::plot_step_stages(out, &title, &trace, &det, truth.as_deref(), window, origin)?;
     eprintln!("plot written to {}", out.display());
@@ -449,7 +452,7 @@ fn dist(a: DistanceArgs) -> u8 {
             profile
                 .apply(&mut st, rec.meta.person_height_m, who)
                 .map_err(|e| match e {
-                    pdr::Error::Usage(m) => pdr::Error::invalid(p, m),
+                    pdr::Error::Settings(m) => pdr::Error::invalid(p, m),
                     e => e,
                 })?;
             let est: f64 = st.iter().filter_map(|s| s.length_m).sum();

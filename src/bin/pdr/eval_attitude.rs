@@ -161,7 +161,7 @@ pub fn run(a: AttitudeArgs) -> u8 {
     });
     if a.json {
         let v = serde_json::json!({
-            "preset": a.opts.attitude_preset,
+            "preset": a.opts.attitude_preset.as_deref().unwrap_or("default"),
             "settings": settings,
             "declination_deg": declination,
             "skip_s": a.skip,
@@ -202,7 +202,9 @@ pub fn run(a: AttitudeArgs) -> u8 {
         let f = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| format!("{x:.2}"));
         println!(
             "\npreset {}, declination {} deg, first {} s skipped",
-            a.opts.attitude_preset, declination, a.skip
+            a.opts.attitude_preset.as_deref().unwrap_or("default"),
+            declination,
+            a.skip
         );
         println!(
             "mean over recordings: pdr angle {} yaw {} | rotation vector angle {} yaw {}",

@@ -5,64 +5,55 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
-use pdr::events::{Event, WatchClock, Wrist};
+use pdr::events::{Event, Wrist};
 use pdr::pipeline::{self, Options};
+use pdr::settings::EventSettings;
 
 #[derive(clap::Args, Clone)]
 pub struct DetectOpts {
     /// The watch's clock (for detected events): `auto` (estimated from the
-    /// accelerations) or its offset in seconds (watch = phone + offset; 0: a shared clock).
-    #[arg(
-        long,
-        default_value = "auto",
-        value_name = "auto|S",
-        allow_hyphen_values = true
-    )]
-    pub watch_offset: String,
+    /// accelerations) or its offset in seconds (watch = phone + offset; 0: a shared clock)
+    /// [default: auto].
+    #[arg(long, value_name = "auto|S", allow_hyphen_values = true)]
+    pub watch_offset: Option<String>,
     /// Whose gyroscope is the hand that opens doors (for detected events): the watch, or
-    /// the phone itself.
-    #[arg(long, default_value = "watch", value_name = "watch|phone")]
-    pub wrist: String,
+    /// the phone itself [default: watch].
+    #[arg(long, value_name = "watch|phone")]
+    pub wrist: Option<String>,
 }
 
 impl DetectOpts {
-    pub fn resolve(&self) -> pdr::Result<(WatchClock, Wrist)> {
-        let clock = match self.watch_offset.as_str() {
-            "auto" => WatchClock::Auto,
-            s => WatchClock::Offset(s.parse().map_err(|_| {
-                pdr::Error::Usage(format!("--watch-offset wants auto or seconds, got '{s}'"))
-            })?),
-        };
-        let wrist = match self.wrist.as_str() {
-            "watch" => Wrist::Watch,
-            "phone" => Wrist::Phone,
-            s => {
-                return Err(pdr::Error::Usage(format!(
-                    "--wrist wants watch or phone, got '{s}'"
+    /// `s` with these options on top.
+    pub fn apply(&self, s: &mut EventSettings) -> pdr::Result<()> {
+        match self.watch_offset.as_deref() {
+            None => {}
+            Some("auto") => s.watch_offset_s = None,
+            Some(v) => {
+                s.watch_offset_s = Some(v.parse().map_err(|_| {
+                    pdr::Error::Settings(format!("--watch-offset wants auto or seconds, got '{v}'"))
+                })?)
+            }
+        }
+        match self.wrist.as_deref() {
+            None => {}
+            Some("watch") => s.wrist = Wrist::Watch,
+            Some("phone") => s.wrist = Wrist::Phone,
+            Some(v) => {
+                return Err(pdr::Error::Settings(format!(
+                    "--wrist wants watch or phone, got '{v}'"
                 )));
             }
-        };
-        Ok((clock, wrist))
+        }
+        Ok(())
     }
 }
 
 /// Runs the detectors over a recording (steps and headings from the default pipeline).
 pub fn detect(rec: &pdr::Recording, o: &DetectOpts) -> pdr::Result<pdr::events::Detected> {
-    detect_with(
-        rec,
-        &pipeline::steps_and_headings(rec, &Options::default())?,
-        o,
-    )
-}
-
-/// The detectors over steps and headings already computed (e.g. by `pdr track`).
-pub fn detect_with(
-    rec: &pdr::Recording,
-    sh: &pipeline::StepsAndHeadings,
-    o: &DetectOpts,
-) -> pdr::Result<pdr::events::Detected> {
-    let (clock, wrist) = o.resolve()?;
-    pdr::events::detect(rec, &sh.steps, clock, wrist)
+    let mut s = EventSettings::default();
+    o.apply(&mut s)?;
+    let sh = pipeline::steps_and_headings(rec, &Options::default())?;
+    pdr::events::detect(rec, &sh.steps, s.clock(), s.wrist)
 }
 
 #[derive(clap::Args)]

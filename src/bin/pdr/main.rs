@@ -9,6 +9,7 @@ mod common;
 mod demo;
 mod eval;
 mod eval_attitude;
+mod eval_track;
 mod events;
 mod fit_steps;
 mod info;
@@ -17,6 +18,7 @@ mod report;
 mod simulate;
 mod steps;
 mod track;
+mod track_opts;
 
 use std::process::ExitCode;
 

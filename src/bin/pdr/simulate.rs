@@ -70,7 +70,7 @@ fn go(a: Args) -> pdr::Result<()> {
         s.seed = seed;
     }
     if !(s.minutes > 0.0 && s.minutes <= 600.0) {
-        return Err(pdr::Error::Usage(format!(
+        return Err(pdr::Error::Settings(format!(
             "a simulated walk lasts more than 0 and at most 600 minutes, got {}",
             s.minutes
         )));
@@ -96,10 +96,12 @@ fn parse_route(s: &str) -> pdr::Result<Vec<[f64; 2]>> {
                 .split(',')
                 .map(|x| x.trim().parse::<f64>())
                 .collect::<std::result::Result<_, _>>()
-                .map_err(|_| pdr::Error::Usage(format!("--route: '{p}' is not x,y in metres")))?;
+                .map_err(|_| {
+                    pdr::Error::Settings(format!("--route: '{p}' is not x,y in metres"))
+                })?;
             match v[..] {
                 [x, y] => Ok([x, y]),
-                _ => Err(pdr::Error::Usage(format!(
+                _ => Err(pdr::Error::Settings(format!(
                     "--route: '{p}' is not x,y in metres"
                 ))),
             }

@@ -81,7 +81,7 @@ fn go(a: Args) -> pdr::Result<()> {
             "distance_m": distance,
             "true_steps": rec.truth.steps.as_ref().map(Vec::len),
             "true_distance_m": rec.truth.distance_m,
-            "preset": a.step.step_preset,
+            "preset": a.step.preset_name(),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {

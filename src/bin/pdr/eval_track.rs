@@ -1,0 +1,113 @@
+//! `pdr eval track REC...`: the trajectories against the recordings' waypoints, pooled.
+
+use std::path::PathBuf;
+
+use indicatif::ParallelProgressIterator;
+use rayon::prelude::*;
+
+use pdr::eval::track::{RecordingScore, pool, score_run, waypoints_of};
+use pdr::pipeline::{self, MapCache};
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  pdr eval track tests/fixtures/ilc/site1 --map auto\n  pdr eval track tests/fixtures/ilc/site1 --no-map --csv per-recording.csv\n\n\
+Errors at every ground-truth waypoint after the first (the estimate interpolated linearly at \
+the waypoint's time), pooled over recordings and per floor, and by distance walked (along the \
+waypoint polyline) 0–20 m, 20–50 m, > 50 m."
+)]
+pub struct EvalArgs {
+    /// Recordings with waypoints, or folders to search.
+    #[arg(required = true, value_name = "REC")]
+    pub paths: Vec<PathBuf>,
+    #[arg(long, default_value = "auto", value_name = "NAME")]
+    pub format: crate::InputFormat,
+    #[command(flatten)]
+    pub opts: crate::track_opts::TrackOpts,
+    /// Print JSON instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the pooled error CDF of each method (SHS, filter, smoothed) to SVG.
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
+    pub plot_cdf: Option<PathBuf>,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N", value_parser = crate::count)]
+    pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (name, floor, n, and mean/median/p75/p90/max
+    /// per method) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Draw each recording's trajectories (filter, SHS) and waypoints on its floor plan,
+    /// one SVG per recording in this folder (created if missing; needs --map).
+    #[arg(long, value_name = "DIR", requires = "map")]
+    pub plot_dir: Option<PathBuf>,
+}
+
+pub fn eval(a: EvalArgs) -> u8 {
+    match go(&a) {
+        Ok(code) => code,
+        Err(e) => {
+            crate::common::print_error(&e);
+            2
+        }
+    }
+}
+
+fn go(a: &EvalArgs) -> pdr::Result<u8> {
+    let job = a.opts.job(pdr::filter::Smoothing::All)?;
+    let paths = pdr::io::find_recordings(&a.paths)?;
+    if !job.events.per_recording() && a.opts.events.is_some() && paths.len() != 1 {
+        return Err(pdr::Error::Settings(
+            "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)".into(),
+        ));
+    }
+    if let Some(dir) = &a.plot_dir {
+        std::fs::create_dir_all(dir).map_err(|e| pdr::Error::io(dir, e))?;
+    }
+    let maps = MapCache::default();
+    let results: Vec<pdr::Result<RecordingScore>> = paths
+        .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .map(|p| {
+            let rec = pdr::io::read(p, a.format.0)?;
+            waypoints_of(&rec)?;
+            let map = a.opts.map(&rec, &maps)?;
+            let run = pipeline::track(&rec, &job, map.clone())?;
+            for w in &run.warnings {
+                eprintln!("warning: {w}");
+            }
+            if let (Some(dir), Some(m)) = (&a.plot_dir, &map) {
+                let out = dir.join(format!("{}.svg", rec.name));
+                pdr::report::plot_run(&out, &rec, Some(m), &run)?;
+            }
+            score_run(&rec, &run)
+        })
+        .collect();
+    let (rows, failures) = crate::common::partition(&paths, results);
+    let pooled = pool(&rows);
+    if let Some(out) = &a.plot_cdf {
+        let title = format!(
+            "position error CDF, {} recording(s), {} waypoints",
+            rows.len(),
+            pooled.n()
+        );
+        pdr::report::plot_error_cdf(out, &title, &pooled.curves(&rows))?;
+        eprintln!("plot written to {}", out.display());
+    }
+    if let Some(out) = &a.csv {
+        std::fs::write(out, pooled.rows_csv(&rows)).map_err(|e| pdr::Error::io(out, e))?;
+    }
+    if a.json {
+        let v = serde_json::json!({
+            "recordings": rows,
+            "pooled": pooled.json(),
+            "recoveries": pooled.recoveries,
+            "wall_passes": pooled.wall_passes,
+            "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+    } else {
+        print!("{}", pooled.table(&rows));
+    }
+    Ok(crate::common::batch_code(&failures, paths.len()))
+}
