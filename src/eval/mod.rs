@@ -6,7 +6,23 @@ pub mod heading;
 pub mod steps;
 pub mod track;
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
+
+/// Rows grouped by carrying mode (`unknown` where a recording does not say), in name order.
+pub fn by_carrying_mode<'a, T>(
+    rows: &'a [T],
+    mode: impl Fn(&T) -> Option<&str>,
+) -> BTreeMap<String, Vec<&'a T>> {
+    let mut out: BTreeMap<String, Vec<&T>> = BTreeMap::new();
+    for r in rows {
+        out.entry(mode(r).unwrap_or("unknown").to_string())
+            .or_default()
+            .push(r);
+    }
+    out
+}
 
 /// The statistics every evaluation prints (as the evo tool does). Of no values, `n` is 0
 /// and every statistic NaN (`null` in JSON, `-` in tables): never a made-up 0.

@@ -1,7 +1,15 @@
 //! Step-detection metrics: count error, and one-to-one matching of detected to true step
 //! instants within a tolerance (greedy, nearest pairs first) for precision, recall and F1.
 
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
 use serde::Serialize;
+
+use super::{Num, Stats};
+use crate::error::{Error, Result};
+use crate::recording::Recording;
+use crate::steps::{DetectorSettings, detect_steps};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct StepScore {
@@ -104,6 +112,126 @@ pub fn debounce(truth: &[f64], min_gap_s: f64) -> Vec<f64> {
         }
     }
     out
+}
+
+/// One recording's step detection against its true steps.
+#[derive(Clone, Debug, Serialize)]
+pub struct StepRow {
+    pub name: String,
+    pub path: String,
+    pub carrying_mode: Option<String>,
+    #[serde(flatten)]
+    pub score: StepScore,
+}
+
+/// Detects the steps of `rec` and scores them against its true steps (debounced at
+/// `debounce_s`) within `tolerance_s`.
+pub fn score_recording(
+    rec: &Recording,
+    settings: &DetectorSettings,
+    tolerance_s: f64,
+    debounce_s: f64,
+) -> Result<StepRow> {
+    let truth = rec.truth.steps.as_deref().ok_or_else(|| {
+        Error::no_truth(&rec.source, "has no ground-truth steps to evaluate against")
+    })?;
+    let truth = debounce(truth, debounce_s);
+    let det: Vec<f64> = detect_steps(rec, settings)?.iter().map(|s| s.t).collect();
+    Ok(StepRow {
+        name: rec.name.clone(),
+        path: rec.source.display().to_string(),
+        carrying_mode: rec.meta.carrying_mode.clone(),
+        score: score(&det, &truth, tolerance_s),
+    })
+}
+
+/// The summary of a group of recordings.
+#[derive(Clone, Debug, Serialize)]
+pub struct StepGroup {
+    pub recordings: usize,
+    pub abs_count_error_pct: Stats,
+    pub mean_signed_count_error_pct: f64,
+    pub worst: Option<String>,
+    pub pooled_f1: f64,
+}
+
+pub fn group(rows: &[&StepRow]) -> StepGroup {
+    let abs: Vec<f64> = rows.iter().map(|r| r.score.count_error_pct.abs()).collect();
+    let worst = rows
+        .iter()
+        .max_by(|a, b| {
+            a.score
+                .count_error_pct
+                .abs()
+                .total_cmp(&b.score.count_error_pct.abs())
+        })
+        .map(|r| r.name.clone());
+    let scores: Vec<_> = rows.iter().map(|r| r.score).collect();
+    StepGroup {
+        recordings: rows.len(),
+        abs_count_error_pct: Stats::of(&abs),
+        mean_signed_count_error_pct: super::mean(rows.iter().map(|r| r.score.count_error_pct)),
+        worst,
+        pooled_f1: pooled_f1(&scores),
+    }
+}
+
+/// All recordings' summary and one per carrying mode.
+pub fn summaries(rows: &[StepRow]) -> (StepGroup, BTreeMap<String, StepGroup>) {
+    let all: Vec<&StepRow> = rows.iter().collect();
+    let modes = super::by_carrying_mode(rows, |r| r.carrying_mode.as_deref());
+    (
+        group(&all),
+        modes.iter().map(|(k, v)| (k.clone(), group(v))).collect(),
+    )
+}
+
+/// The table `pdr eval steps` prints; `setup` says the preset, tolerance and debounce.
+pub fn table(rows: &[StepRow], setup: &str) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<36} {:<13} {:>6} {:>8} {:>8} {:>6} {:>6} {:>6}",
+        "recording", "mode", "true", "detected", "error %", "P", "R", "F1"
+    );
+    for r in rows {
+        let s = &r.score;
+        let _ = writeln!(
+            o,
+            "{:<36} {:<13} {:>6} {:>8} {:>8.2} {:>6.3} {:>6.3} {:>6.3}",
+            r.name,
+            r.carrying_mode.as_deref().unwrap_or("-"),
+            s.truth,
+            s.detected,
+            s.count_error_pct,
+            s.precision,
+            s.recall,
+            s.f1
+        );
+    }
+    let line = |o: &mut String, label: &str, g: &StepGroup| {
+        let _ = writeln!(
+            o,
+            "{:<24} {:>3} rec  |count error| mean {:>5.2} %  median {:>5.2} %  max {:>6.2} %  signed mean {:>+6.2} %  pooled F1 {:.3}",
+            label,
+            g.recordings,
+            Num(g.abs_count_error_pct.mean),
+            Num(g.abs_count_error_pct.median),
+            Num(g.abs_count_error_pct.max),
+            Num(g.mean_signed_count_error_pct),
+            Num(g.pooled_f1)
+        );
+    };
+    let (all, modes) = summaries(rows);
+    let _ = writeln!(o, "\n{setup}");
+    line(&mut o, "all", &all);
+    for (m, g) in &modes {
+        line(&mut o, m, g);
+    }
+    if let Some(w) = all.worst {
+        let _ = writeln!(o, "worst: {w}");
+    }
+    o
 }
 
 #[cfg(test)]

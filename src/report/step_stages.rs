@@ -10,6 +10,52 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 use crate::steps::detector::Trace;
 
+/// The step detector's stages over a window of `rec` (seconds since its first sample;
+/// default: 12 s from 2 s before the first true or detected step) with the detected and
+/// the true steps (debounced at `debounce_s`), to SVG; `title` comes first in the heading.
+pub fn plot_recording_steps(
+    path: &Path,
+    rec: &crate::Recording,
+    settings: &crate::steps::DetectorSettings,
+    debounce_s: f64,
+    window: Option<(f64, f64)>,
+    title: &str,
+) -> Result<()> {
+    let acc = rec.require(crate::SensorKind::Accelerometer)?;
+    let mut d = crate::steps::StepDetector::new(settings.clone())?.with_trace();
+    let mut steps = Vec::new();
+    for (t, r) in acc.rows() {
+        d.push(t, [r[0], r[1], r[2]], &mut steps);
+    }
+    d.finish(&mut steps);
+    let trace = d.take_trace().expect("trace was requested");
+    let det: Vec<f64> = steps.iter().map(|s| s.t).collect();
+    let truth = rec
+        .truth
+        .steps
+        .as_deref()
+        .map(|t| crate::eval::steps::debounce(t, debounce_s));
+    let origin = acc.t[0];
+    let window = match window {
+        Some((s, e)) => (origin + s, origin + e),
+        None => {
+            let first = truth
+                .as_ref()
+                .and_then(|t| t.first().copied())
+                .or(det.first().copied())
+                .unwrap_or(origin);
+            let s = (first - 2.0).max(origin);
+            (s, s + 12.0)
+        }
+    };
+    let title = format!(
+        "{title} ({} detected, {} true)",
+        det.len(),
+        truth.as_ref().map_or(0, Vec::len)
+    );
+    plot_step_stages(path, &title, &trace, &det, truth.as_deref(), window, origin)
+}
+
 /// Draws the stages of `trace` within `[t0, t1]` (s, the recording's clock) to an SVG file.
 /// `detected` and `truth` are step instants; `t_origin` is subtracted from all times so the
 /// axis reads seconds since the recording's start.

@@ -189,6 +189,14 @@ pub fn finish(r: Result<(), Error>) -> u8 {
     }
 }
 
+/// The exit code of a batch command: its own, or a setup error printed and 2.
+pub fn finish_batch(r: Result<u8, Error>) -> u8 {
+    r.unwrap_or_else(|e| {
+        print_error(&e);
+        2
+    })
+}
+
 /// The `failed` list of a batch's `--json`: each path with its error.
 pub fn failures_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
     failures

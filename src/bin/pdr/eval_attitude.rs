@@ -1,6 +1,8 @@
 //! `pdr eval attitude REC...`: pdr's EKF and the phone's rotation vector against a
 //! reference orientation.
 
+use std::path::PathBuf;
+
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
@@ -8,7 +10,80 @@ use pdr::attitude::{self, quat};
 use pdr::eval::attitude::{AttitudeErrors, AttitudeScore, errors};
 use pdr::recording::SensorKind;
 
-use crate::eval::AttitudeArgs;
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  pdr calibrate tests/fixtures/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml\n  pdr eval headings tests/fixtures/attitude --declination 1.47 --calib mag.toml\n\n\
+Steps from the default detector, the attitude from the filter, one heading per step (--method: \
+axis = the phone's top edge, pca = the principal axis of the horizontal acceleration over the \
+last stride with the sign from the gait, auto = axis when the phone is held in front, pca \
+otherwise). The reference is the azimuth of the reference trajectory's displacement over ±0.5 s \
+around the step, where it moves faster than 0.3 m/s and has no gap."
+)]
+pub struct HeadingsArgs {
+    /// Recordings with a reference trajectory (positions), or folders to search.
+    #[arg(required = true, value_name = "REC")]
+    pub paths: Vec<PathBuf>,
+    #[arg(long, default_value = "auto", value_name = "NAME")]
+    pub format: crate::InputFormat,
+    #[command(flatten)]
+    pub opts: crate::attitude::AttitudeOpts,
+    #[command(flatten)]
+    pub north: crate::attitude::North,
+    /// Step heading method: auto, axis or pca.
+    #[arg(long, default_value = "auto", value_name = "METHOD")]
+    pub heading_method: pdr::steps::heading::HeadingMethod,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N", value_parser = crate::count)]
+    pub jobs: Option<usize>,
+}
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  pdr eval attitude tests/fixtures/attitude --declination 1.47\n  pdr calibrate tests/fixtures/attitude/calib_mag_Nexus5_d1 --sensor mag -o mag.toml\n  pdr eval attitude tests/fixtures/attitude --calib mag.toml --plot yaw.svg\n\n\
+Per recording and frame of the reference (slerp of the estimate, no extrapolation, no \
+interpolation across gaps, the first --skip seconds of the common interval left out): the \
+total angle error 2·acos|<q_est, q_ref>| and the heading error (the twist about Up of \
+q_est·q_ref⁻¹), mean, median and p90 in degrees; the same for the phone's rotation vector \
+when the recording has one. The summary averages the recordings' means."
+)]
+pub struct AttitudeArgs {
+    /// Recordings, or folders to search for recordings.
+    #[arg(required = true, value_name = "REC")]
+    pub paths: Vec<PathBuf>,
+    #[arg(long, default_value = "auto", value_name = "NAME")]
+    pub format: crate::InputFormat,
+    #[command(flatten)]
+    pub opts: crate::attitude::AttitudeOpts,
+    /// The reference orientation (t,qw,qx,qy,qz CSV) when the recording has none.
+    #[arg(long, value_name = "FILE")]
+    pub truth: Option<PathBuf>,
+    /// North for pdr's estimate and the rotation vector, when the reference is relative to
+    /// true north: --declination DEG, or --lat/--lon/--date (World Magnetic Model).
+    #[command(flatten)]
+    pub north: crate::attitude::North,
+    /// Seconds left out at the start (filters converge).
+    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = crate::non_negative)]
+    pub skip: f64,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the heading of pdr, the rotation vector and the reference over time for the
+    /// first recording to this SVG file.
+    #[arg(long, value_name = "FILE.svg", value_parser = crate::svg_path)]
+    pub plot: Option<PathBuf>,
+    /// Parallel jobs (default: all cores).
+    #[arg(long, value_name = "N", value_parser = crate::count)]
+    pub jobs: Option<usize>,
+    /// Also write one CSV row per recording (its JSON fields, flattened) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
 
 #[derive(serde::Serialize)]
 struct Row {
@@ -251,7 +326,7 @@ struct HeadingRow {
 
 type Failures = Vec<(std::path::PathBuf, pdr::Error)>;
 
-pub fn headings(a: crate::eval::HeadingsArgs) -> u8 {
+pub fn headings(a: HeadingsArgs) -> u8 {
     let res = (|| -> pdr::Result<(Vec<HeadingRow>, Failures, usize)> {
         let (settings, calibs) = a.opts.load()?;
         let declination = a.north.declination()?.map_or(0.0, |d| d.0);

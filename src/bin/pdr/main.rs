@@ -9,6 +9,7 @@ mod common;
 mod demo;
 mod eval;
 mod eval_attitude;
+mod eval_steps;
 mod eval_track;
 mod events;
 mod fit_steps;
