@@ -11,10 +11,10 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 /// Rows grouped by carrying mode (`unknown` where a recording does not say), in name order.
-pub fn by_carrying_mode<'a, T>(
-    rows: &'a [T],
+pub fn by_carrying_mode<T>(
+    rows: &[T],
     mode: impl Fn(&T) -> Option<&str>,
-) -> BTreeMap<String, Vec<&'a T>> {
+) -> BTreeMap<String, Vec<&T>> {
     let mut out: BTreeMap<String, Vec<&T>> = BTreeMap::new();
     for r in rows {
         out.entry(mode(r).unwrap_or("unknown").to_string())
