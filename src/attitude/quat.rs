@@ -122,6 +122,29 @@ pub fn azimuth_of(q: &UnitQuaternion<f64>, v_b: &Vector3<f64>) -> f64 {
     v[0].atan2(v[1])
 }
 
+/// The estimate at `t` by slerp between its neighbours; `None` outside its span or when
+/// the neighbours are more than `max_gap` apart.
+pub fn interpolate(
+    t_est: &[f64],
+    q_est: &[UnitQuaternion<f64>],
+    t: f64,
+    max_gap: f64,
+) -> Option<UnitQuaternion<f64>> {
+    let i = t_est.partition_point(|&x| x < t);
+    if i == 0 {
+        return (t_est.first() == Some(&t)).then(|| q_est[0]);
+    }
+    if i >= t_est.len() {
+        return None;
+    }
+    let (t0, t1) = (t_est[i - 1], t_est[i]);
+    if t1 - t0 > max_gap {
+        return None;
+    }
+    let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+    Some(q_est[i - 1].slerp(&q_est[i], f))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,8 @@ use serde::Serialize;
 
 use super::Stats;
 use crate::attitude::quat;
-use crate::recording::PoseSample;
+use crate::error::{Error, Result};
+use crate::recording::{PoseSample, Recording, SensorKind};
 
 /// Per-frame errors, degrees.
 #[derive(Clone, Debug, Default)]
@@ -35,28 +36,7 @@ impl AttitudeErrors {
     }
 }
 
-/// The estimate at `t` by slerp between its neighbours; `None` outside its span or when
-/// the neighbours are more than `max_gap` apart.
-pub fn interpolate(
-    t_est: &[f64],
-    q_est: &[UnitQuaternion<f64>],
-    t: f64,
-    max_gap: f64,
-) -> Option<UnitQuaternion<f64>> {
-    let i = t_est.partition_point(|&x| x < t);
-    if i == 0 {
-        return (t_est.first() == Some(&t)).then(|| q_est[0]);
-    }
-    if i >= t_est.len() {
-        return None;
-    }
-    let (t0, t1) = (t_est[i - 1], t_est[i]);
-    if t1 - t0 > max_gap {
-        return None;
-    }
-    let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
-    Some(q_est[i - 1].slerp(&q_est[i], f))
-}
+pub use crate::attitude::quat::interpolate;
 
 /// Errors at every reference frame from `skip_s` after the start of the common interval.
 /// `correction` is applied to the estimate first (declination: `Rz(−δ) ⊙ q`).
@@ -90,4 +70,175 @@ pub fn errors(
             .push(quat::yaw_between(&est, &truth).to_degrees());
     }
     out
+}
+
+/// One recording's attitude errors: pdr's filter and, when recorded, the phone's rotation
+/// vector, against the reference.
+#[derive(Clone, Debug, Serialize)]
+pub struct AttitudeRow {
+    pub name: String,
+    pub path: String,
+    pub carrying_mode: Option<String>,
+    pub pdr: AttitudeScore,
+    pub rotation_vector: Option<AttitudeScore>,
+    /// Which streams the filter took and how they were corrected.
+    pub inputs: Vec<String>,
+    pub filter: crate::attitude::EkfStats,
+    /// The headings over time, when asked for (for a plot).
+    #[serde(skip)]
+    pub series: Option<HeadingSeries>,
+}
+
+/// Headings over time (degrees, azimuth of the phone's y axis) of pdr, the rotation vector
+/// and the reference, and pdr's heading error.
+#[derive(Clone, Debug)]
+pub struct HeadingSeries {
+    pub t: Vec<f64>,
+    pub pdr: Vec<f64>,
+    pub rv: Vec<(f64, f64)>,
+    pub truth: Vec<(f64, f64)>,
+    pub pdr_err: AttitudeErrors,
+}
+
+/// How [`score_recording`] runs.
+#[derive(Clone, Debug, Default)]
+pub struct AttitudeEval {
+    pub settings: crate::attitude::EkfSettings,
+    pub calibs: Vec<crate::attitude::Calibration>,
+    /// Degrees east, for a reference relative to true north.
+    pub declination_deg: f64,
+    /// Seconds left out at the start of the common interval.
+    pub skip_s: f64,
+    /// A reference for recordings without their own.
+    pub reference: Option<Vec<PoseSample>>,
+}
+
+fn unit(r: &[f64]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[0], r[1], r[2], r[3]))
+}
+
+/// Runs the filter over `rec` and scores it (and the rotation vector) against the
+/// reference; with `series` also keeps the headings over time.
+pub fn score_recording(rec: &Recording, e: &AttitudeEval, series: bool) -> Result<AttitudeRow> {
+    let reference = e
+        .reference
+        .clone()
+        .or_else(|| rec.truth.orientation.clone())
+        .ok_or_else(|| {
+            Error::no_truth(
+                &rec.source,
+                "has no reference orientation (give a reference file for it)",
+            )
+        })?;
+    let corr = quat::about_up(-e.declination_deg.to_radians());
+    let inputs = crate::attitude::inputs(rec, &e.calibs)?;
+    let track = crate::attitude::estimate(&inputs, &e.settings)?;
+    let err = errors(&track.t, &track.q, &reference, &corr, e.skip_s);
+    let rv = rec.stream(SensorKind::RotationVector).map(|s| {
+        let q: Vec<_> = (0..s.len()).map(|i| unit(s.row(i))).collect();
+        (s.t.clone(), q)
+    });
+    let rv_score = rv
+        .as_ref()
+        .map(|(t, q)| errors(t, q, &reference, &corr, e.skip_s).score());
+    let series = series.then(|| {
+        let fwd = nalgebra::Vector3::y();
+        let heading = |q: &UnitQuaternion<f64>| quat::azimuth_of(&(corr * q), &fwd).to_degrees();
+        let every = (track.t.len() / 4000).max(1);
+        HeadingSeries {
+            t: track.t.iter().step_by(every).copied().collect(),
+            pdr: track.q.iter().step_by(every).map(heading).collect(),
+            rv: rv
+                .as_ref()
+                .map(|(t, q)| {
+                    let every = (t.len() / 4000).max(1);
+                    t.iter()
+                        .zip(q)
+                        .step_by(every)
+                        .map(|(t, q)| (*t, heading(q)))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            truth: reference
+                .iter()
+                .map(|r| (r.t, quat::azimuth_of(&unit(&r.q), &fwd).to_degrees()))
+                .collect(),
+            pdr_err: err.clone(),
+        }
+    });
+    if err.t.is_empty() {
+        return Err(Error::invalid(
+            &rec.source,
+            "the estimate and the reference do not overlap (after the skipped start)",
+        ));
+    }
+    Ok(AttitudeRow {
+        name: rec.name.clone(),
+        path: rec.source.display().to_string(),
+        carrying_mode: rec.meta.carrying_mode.clone(),
+        pdr: err.score(),
+        rotation_vector: rv_score,
+        inputs: inputs.notes,
+        filter: track.stats,
+        series,
+    })
+}
+
+/// The means over recordings of pdr's and the rotation vector's mean errors.
+pub fn summary_json(rows: &[AttitudeRow]) -> serde_json::Value {
+    let mean_of = |f: &dyn Fn(&AttitudeRow) -> Option<f64>| {
+        let v: Vec<f64> = rows.iter().filter_map(f).collect();
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    serde_json::json!({
+        "recordings": rows.len(),
+        "pdr_mean_angle_deg": mean_of(&|r| Some(r.pdr.angle_deg.mean)),
+        "pdr_mean_yaw_deg": mean_of(&|r| Some(r.pdr.yaw_deg.mean)),
+        "rotation_vector_mean_angle_deg": mean_of(&|r| r.rotation_vector.as_ref().map(|s| s.angle_deg.mean)),
+        "rotation_vector_mean_yaw_deg": mean_of(&|r| r.rotation_vector.as_ref().map(|s| s.yaw_deg.mean)),
+    })
+}
+
+/// The table `pdr eval attitude` prints; `setup` says the preset, declination and skip.
+pub fn table(rows: &[AttitudeRow], setup: &str) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<36} {:>6} | {:>26} | {:>26}",
+        "", "", "pdr: angle / yaw (deg)", "rotation vector: angle / yaw"
+    );
+    let _ = writeln!(
+        o,
+        "{:<36} {:>6} | {:>7} {:>6} {:>5} {:>5} | {:>7} {:>6} {:>5} {:>5}",
+        "recording", "frames", "mean", "med", "p90", "yaw", "mean", "med", "p90", "yaw"
+    );
+    for r in rows {
+        let p = &r.pdr;
+        let _ = write!(
+            o,
+            "{:<36} {:>6} | {:>7.2} {:>6.2} {:>5.1} {:>5.2} |",
+            r.name, p.frames, p.angle_deg.mean, p.angle_deg.median, p.angle_deg.p90, p.yaw_deg.mean
+        );
+        let _ = match &r.rotation_vector {
+            Some(v) => writeln!(
+                o,
+                " {:>7.2} {:>6.2} {:>5.1} {:>5.2}",
+                v.angle_deg.mean, v.angle_deg.median, v.angle_deg.p90, v.yaw_deg.mean
+            ),
+            None => writeln!(o, "       -"),
+        };
+    }
+    let summary = summary_json(rows);
+    let f = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| format!("{x:.2}"));
+    let _ = writeln!(o, "\n{setup}");
+    let _ = writeln!(
+        o,
+        "mean over recordings: pdr angle {} yaw {} | rotation vector angle {} yaw {}",
+        f(&summary["pdr_mean_angle_deg"]),
+        f(&summary["pdr_mean_yaw_deg"]),
+        f(&summary["rotation_vector_mean_angle_deg"]),
+        f(&summary["rotation_vector_mean_yaw_deg"])
+    );
+    o
 }

@@ -6,8 +6,9 @@
 use serde::Serialize;
 
 use super::Stats;
-use crate::recording::PoseSample;
-use crate::steps::heading::wrap;
+use crate::error::{Error, Result};
+use crate::recording::{PoseSample, Recording};
+use crate::steps::heading::{HeadingMethod, wrap};
 
 /// The reference walking direction over `[t0, t1]`: azimuth (clockwise from north, rad) of
 /// the displacement; `None` across gaps (> 0.1 s between frames), outside the reference, or
@@ -84,4 +85,69 @@ pub fn score(
             signed.iter().sum::<f64>() / signed.len() as f64
         },
     }
+}
+
+/// One recording's step headings against its reference walking direction.
+#[derive(Clone, Debug, Serialize)]
+pub struct HeadingRow {
+    pub name: String,
+    pub carrying_mode: Option<String>,
+    pub method: HeadingMethod,
+    #[serde(flatten)]
+    pub score: HeadingScore,
+}
+
+/// Steps and headings of `rec` by the pipeline with `o` (as `pdr track` computes them),
+/// scored against the recording's reference trajectory.
+pub fn score_recording(rec: &Recording, o: &crate::pipeline::Options) -> Result<HeadingRow> {
+    let reference = rec.truth.orientation.as_deref().ok_or_else(|| {
+        Error::no_truth(
+            &rec.source,
+            "has no reference trajectory to evaluate headings against",
+        )
+    })?;
+    let sh = crate::pipeline::steps_and_headings(rec, o)?;
+    let w: Vec<(f64, f64)> = sh.steps.iter().map(crate::steps::heading::window).collect();
+    let h: Vec<Option<f64>> = sh.steps.iter().map(|s| s.heading).collect();
+    Ok(HeadingRow {
+        name: rec.name.clone(),
+        carrying_mode: rec.meta.carrying_mode.clone(),
+        method: o
+            .settings
+            .heading
+            .method
+            .resolve(rec.meta.carrying_mode.as_deref()),
+        score: score(&w, &h, reference),
+    })
+}
+
+/// The table `pdr eval headings` prints.
+pub fn table(rows: &[HeadingRow]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<36} {:<13} {:<6} {:>6} {:>8} {:>8} {:>6} {:>8}",
+        "recording", "mode", "method", "steps", "mean", "median", "p90", "signed"
+    );
+    for r in rows {
+        let s = &r.score;
+        let _ = writeln!(
+            o,
+            "{:<36} {:<13} {:<6} {:>6} {:>8.1} {:>8.1} {:>6.1} {:>+8.1}",
+            r.name,
+            r.carrying_mode.as_deref().unwrap_or("-"),
+            format!("{:?}", r.method).to_lowercase(),
+            s.steps,
+            s.abs_error_deg.mean,
+            s.abs_error_deg.median,
+            s.abs_error_deg.p90,
+            s.mean_signed_deg
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nstep heading error against the reference walking direction, degrees"
+    );
+    o
 }

@@ -72,7 +72,7 @@ fn attitude_at(
     q_att: &[UnitQuaternion<f64>],
     t: f64,
 ) -> Option<UnitQuaternion<f64>> {
-    crate::eval::attitude::interpolate(t_att, q_att, t, 0.2)
+    crate::attitude::quat::interpolate(t_att, q_att, t, 0.2)
 }
 
 /// The window a step's heading is estimated on: the last stride (two step intervals,

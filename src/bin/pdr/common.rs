@@ -119,6 +119,10 @@ pub fn print_error(e: &Error) {
         ("give the start as x,y", "give the start with --start x,y"),
         ("name the map spec instead", "give the map with --map SPEC"),
         (
+            "give a reference file for it",
+            "give the reference with --truth groundtruth.csv",
+        ),
+        (
             "taken as the wrist",
             "--wrist phone takes the phone as the wrist",
         ),
