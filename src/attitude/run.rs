@@ -248,3 +248,58 @@ pub fn estimate(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack
     out.stats = ekf.stats();
     Ok(out)
 }
+
+impl AttitudeTrack {
+    /// The track as CSV `t,qw,qx,qy,qz[,yaw_deg,pitch_deg,roll_deg]` (body → ENU after
+    /// `correction`, e.g. the declination's), one row per state or, with `rate_hz`, by
+    /// slerp on a uniform grid (no row across gaps over 0.5 s).
+    pub fn csv(
+        &self,
+        correction: &UnitQuaternion<f64>,
+        euler: bool,
+        rate_hz: Option<f64>,
+    ) -> Result<String> {
+        let mut text = String::from(if euler {
+            "t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n"
+        } else {
+            "t,qw,qx,qy,qz\n"
+        });
+        let mut row = |t: f64, q: UnitQuaternion<f64>| {
+            let q = correction * q;
+            text.push_str(&format!(
+                "{t:.5},{:.6},{:.6},{:.6},{:.6}",
+                q.w, q.i, q.j, q.k
+            ));
+            if euler {
+                let (roll, pitch, yaw) = q.euler_angles();
+                text.push_str(&format!(
+                    ",{:.3},{:.3},{:.3}",
+                    yaw.to_degrees(),
+                    pitch.to_degrees(),
+                    roll.to_degrees()
+                ));
+            }
+            text.push('\n');
+        };
+        match rate_hz {
+            Some(hz) if hz > 0.0 && hz.is_finite() => {
+                if let (Some(&t0), Some(&t1)) = (self.t.first(), self.t.last()) {
+                    let mut t = t0;
+                    while t <= t1 {
+                        if let Some(q) = super::quat::interpolate(&self.t, &self.q, t, 0.5) {
+                            row(t, q);
+                        }
+                        t += 1.0 / hz;
+                    }
+                }
+            }
+            Some(_) => return Err(Error::Settings("the output rate must be positive".into())),
+            None => {
+                for (t, q) in self.t.iter().zip(&self.q) {
+                    row(*t, *q);
+                }
+            }
+        }
+        Ok(text)
+    }
+}

@@ -2,6 +2,7 @@
 
 pub mod attitude;
 pub mod distance;
+pub mod events;
 pub mod heading;
 pub mod steps;
 pub mod track;
@@ -9,6 +10,64 @@ pub mod track;
 use std::collections::BTreeMap;
 
 use serde::Serialize;
+
+/// A batch evaluation's rows as CSV (`--csv FILE`): one row per recording, its JSON object
+/// flattened (nested keys joined by `_`; arrays left out), columns in first-seen order.
+pub fn rows_csv<T: serde::Serialize>(rows: &[T]) -> String {
+    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}_{k}")
+                    };
+                    flat(&key, v, out);
+                }
+            }
+            serde_json::Value::Array(_) => {}
+            serde_json::Value::Null => out.push((prefix.to_string(), String::new())),
+            serde_json::Value::String(s) => out.push((prefix.to_string(), s.replace(',', ";"))),
+            other => out.push((prefix.to_string(), other.to_string())),
+        }
+    }
+    let flats: Vec<Vec<(String, String)>> = rows
+        .iter()
+        .map(|r| {
+            let mut out = Vec::new();
+            flat(
+                "",
+                &serde_json::to_value(r).unwrap_or(serde_json::Value::Null),
+                &mut out,
+            );
+            out
+        })
+        .collect();
+    let mut cols: Vec<String> = Vec::new();
+    for f in &flats {
+        for (k, _) in f {
+            if !cols.contains(k) {
+                cols.push(k.clone());
+            }
+        }
+    }
+    let mut text = cols.join(",") + "\n";
+    for f in &flats {
+        let line: Vec<&str> = cols
+            .iter()
+            .map(|c| {
+                f.iter()
+                    .find(|(k, _)| k == c)
+                    .map(|(_, v)| v.as_str())
+                    .unwrap_or("")
+            })
+            .collect();
+        text.push_str(&line.join(","));
+        text.push('\n');
+    }
+    text
+}
 
 /// Rows grouped by carrying mode (`unknown` where a recording does not say), in name order.
 pub fn by_carrying_mode<T>(

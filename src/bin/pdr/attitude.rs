@@ -146,48 +146,7 @@ fn go(a: Args) -> pdr::Result<()> {
             format!("; {}", inputs.notes.join("; "))
         }
     );
-    let mut text = String::new();
-    text.push_str(if a.euler {
-        "t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n"
-    } else {
-        "t,qw,qx,qy,qz\n"
-    });
-    let mut row = |t: f64, q: nalgebra::UnitQuaternion<f64>| {
-        let q = corr * q;
-        text.push_str(&format!(
-            "{t:.5},{:.6},{:.6},{:.6},{:.6}",
-            q.w, q.i, q.j, q.k
-        ));
-        if a.euler {
-            let (roll, pitch, yaw) = q.euler_angles();
-            text.push_str(&format!(
-                ",{:.3},{:.3},{:.3}",
-                yaw.to_degrees(),
-                pitch.to_degrees(),
-                roll.to_degrees()
-            ));
-        }
-        text.push('\n');
-    };
-    match a.rate {
-        Some(hz) if hz > 0.0 => {
-            if let (Some(&t0), Some(&t1)) = (track.t.first(), track.t.last()) {
-                let mut t = t0;
-                while t <= t1 {
-                    if let Some(q) = pdr::eval::attitude::interpolate(&track.t, &track.q, t, 0.5) {
-                        row(t, q);
-                    }
-                    t += 1.0 / hz;
-                }
-            }
-        }
-        Some(_) => return Err(pdr::Error::Settings("--rate must be positive".into())),
-        None => {
-            for (t, q) in track.t.iter().zip(&track.q) {
-                row(*t, *q);
-            }
-        }
-    }
+    let text = track.csv(&corr, a.euler, a.rate)?;
     crate::common::write_output(a.output.as_deref(), &text, "the attitude")?;
     let s = track.stats;
     eprintln!(

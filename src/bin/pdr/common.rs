@@ -5,15 +5,6 @@ use std::path::{Path, PathBuf};
 use pdr::Error;
 use pdr::steps::DetectorSettings;
 
-/// The recordings under the command line's paths ([`pdr::io::find_recordings`]), or the
-/// error printed and exit code 2.
-pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, u8> {
-    pdr::io::find_recordings(paths).map_err(|e| {
-        eprintln!("{e}");
-        2
-    })
-}
-
 /// Writes a command's output: to standard output for `-` (or no `-o`), else to the file,
 /// saying on stderr what was written where.
 pub fn write_output(path: Option<&Path>, text: &str, what: &str) -> Result<(), Error> {
@@ -236,77 +227,10 @@ pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
     pb
 }
 
-/// `--csv FILE` of a batch evaluation: one row per recording, the recording's JSON object
-/// flattened (nested keys joined by `_`; arrays left out), columns in first-seen order.
+/// Writes one CSV row per recording (see [`pdr::eval::rows_csv`]) when `path` is given.
 pub fn write_rows_csv<T: serde::Serialize>(path: Option<&Path>, rows: &[T]) -> Result<(), Error> {
-    let Some(path) = path else { return Ok(()) };
-    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (k, v) in m {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}_{k}")
-                    };
-                    flat(&key, v, out);
-                }
-            }
-            serde_json::Value::Array(_) => {}
-            serde_json::Value::Null => out.push((prefix.to_string(), String::new())),
-            serde_json::Value::String(s) => out.push((prefix.to_string(), s.replace(',', ";"))),
-            other => out.push((prefix.to_string(), other.to_string())),
-        }
+    match path {
+        Some(p) => std::fs::write(p, pdr::eval::rows_csv(rows)).map_err(|e| Error::io(p, e)),
+        None => Ok(()),
     }
-    let flats: Vec<Vec<(String, String)>> = rows
-        .iter()
-        .map(|r| {
-            let mut out = Vec::new();
-            flat(
-                "",
-                &serde_json::to_value(r).unwrap_or(serde_json::Value::Null),
-                &mut out,
-            );
-            out
-        })
-        .collect();
-    let mut cols: Vec<String> = Vec::new();
-    for f in &flats {
-        for (k, _) in f {
-            if !cols.contains(k) {
-                cols.push(k.clone());
-            }
-        }
-    }
-    let mut text = cols.join(",") + "\n";
-    for f in &flats {
-        let line: Vec<&str> = cols
-            .iter()
-            .map(|c| {
-                f.iter()
-                    .find(|(k, _)| k == c)
-                    .map(|(_, v)| v.as_str())
-                    .unwrap_or("")
-            })
-            .collect();
-        text.push_str(&line.join(","));
-        text.push('\n');
-    }
-    std::fs::write(path, &text).map_err(|e| Error::io(path, e))
-}
-
-/// A `START:END` window in seconds (`flag` names the option in the message).
-pub fn parse_window(w: &str, flag: &str) -> Result<(f64, f64), Error> {
-    let bad = || {
-        Error::Settings(format!(
-            "{flag} wants START:END in seconds since the first sample, e.g. 10:22; got '{w}'"
-        ))
-    };
-    let (s, e) = w.split_once(':').ok_or_else(bad)?;
-    let s: f64 = s.trim().parse().map_err(|_| bad())?;
-    let e: f64 = e.trim().parse().map_err(|_| bad())?;
-    if e <= s {
-        return Err(bad());
-    }
-    Ok((s, e))
 }

@@ -7,13 +7,13 @@ pub enum EvalCommand {
     Steps(crate::eval_steps::StepsArgs),
     /// Walked distance (sum of step lengths from a profile) against the true distance
     /// (e.g. the SLE walks).
-    Distance(crate::eval_steps::DistanceArgs),
+    Distance(crate::eval_distance::DistanceArgs),
     /// Attitude against a reference orientation (e.g. the motion capture of the attitude
     /// data), pdr's filter and the phone's rotation vector side by side.
     Attitude(crate::eval_attitude::AttitudeArgs),
     /// Step headings (walking direction per step) against the reference trajectory's
     /// direction of motion (e.g. the motion capture of the attitude data).
-    Headings(crate::eval_attitude::HeadingsArgs),
+    Headings(crate::eval_headings::HeadingsArgs),
     /// Trajectories against ground-truth waypoints (e.g. the ILC traces).
     Track(Box<crate::eval_track::EvalArgs>),
     /// Detected events against the true ones (e.g. simulated walks).
@@ -36,9 +36,9 @@ pub fn run(c: EvalCommand) -> u8 {
     }
     match c {
         EvalCommand::Steps(a) => crate::eval_steps::steps(a),
-        EvalCommand::Distance(a) => crate::eval_steps::dist(a),
+        EvalCommand::Distance(a) => crate::eval_distance::dist(a),
         EvalCommand::Attitude(a) => crate::eval_attitude::run(a),
-        EvalCommand::Headings(a) => crate::eval_attitude::headings(a),
+        EvalCommand::Headings(a) => crate::eval_headings::headings(a),
         EvalCommand::Track(a) => crate::eval_track::eval(*a),
         EvalCommand::Events(a) => crate::events::eval(a),
     }

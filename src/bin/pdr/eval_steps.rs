@@ -1,13 +1,12 @@
-//! `pdr eval steps` and `pdr eval distance`: step detection and walked distance against
-//! the recordings' truth (the scoring and tables are `pdr::eval::steps` and `::distance`).
+//! `pdr eval steps`: step detection against the recordings' true steps (the scoring and
+//! the tables are `pdr::eval::steps`).
 
 use std::path::PathBuf;
 
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
-use pdr::eval::{distance, steps as step_eval};
-use pdr::steps::Profile;
+use pdr::eval::steps as step_eval;
 
 #[derive(clap::Args)]
 pub struct Common {
@@ -60,21 +59,6 @@ pub struct StepsArgs {
     pub plot_window: Option<String>,
 }
 
-#[derive(clap::Args)]
-#[command(
-    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk --model tian -o tian.toml\n  pdr eval distance walk2 --profile tian.toml"
-)]
-pub struct DistanceArgs {
-    #[command(flatten)]
-    pub common: Common,
-    /// The step-length profile (from `pdr fit-steps`).
-    #[arg(long, required = true, value_name = "FILE")]
-    pub profile: PathBuf,
-    /// Ignore per-person constants in the profile and use the global K.
-    #[arg(long)]
-    pub global_k: bool,
-}
-
 pub fn steps(a: StepsArgs) -> u8 {
     crate::common::finish_batch(go_steps(&a))
 }
@@ -84,7 +68,7 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
     let window = a
         .plot_window
         .as_deref()
-        .map(|w| crate::common::parse_window(w, "--plot-window"))
+        .map(|w| crate::parse::parse_window(w, "--plot-window"))
         .transpose()?;
     let paths = pdr::io::find_recordings(&a.common.paths)?;
     let results: Vec<pdr::Result<step_eval::StepRow>> = paths
@@ -140,54 +124,6 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
         };
         let setup = format!("preset {preset}, tolerance ±{} s{debounce}", a.tolerance);
         print!("{}", step_eval::table(&rows, &setup));
-    }
-    Ok(crate::common::batch_code(&failures, paths.len()))
-}
-
-pub fn dist(a: DistanceArgs) -> u8 {
-    crate::common::finish_batch(go_dist(&a))
-}
-
-fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
-    let settings = a.common.step.load()?;
-    let profile = Profile::load(&a.profile)?;
-    let paths = pdr::io::find_recordings(&a.common.paths)?;
-    let results: Vec<pdr::Result<distance::DistRow>> = paths
-        .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
-        .map(|p| {
-            let rec = pdr::io::read(p, a.common.format.0)?;
-            distance::score_recording(&rec, &settings, &profile, a.global_k)
-        })
-        .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
-    crate::common::write_rows_csv(a.common.csv.as_deref(), &rows)?;
-    if a.common.json {
-        let mut v = serde_json::json!({
-            "profile": profile,
-            "recordings": rows,
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
-        });
-        if let (Some(m), serde_json::Value::Object(s)) =
-            (v.as_object_mut(), distance::summary_json(&rows))
-        {
-            m.extend(s);
-        }
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
-    } else {
-        let per_person = if !a.global_k && !profile.per_person.is_empty() {
-            ", per-person K"
-        } else {
-            ""
-        };
-        let line = format!(
-            "profile {} (model {}, K = {:.4}{per_person})",
-            a.profile.display(),
-            profile.model.name(),
-            profile.k,
-        );
-        print!("{}", distance::table(&rows, &line));
     }
     Ok(crate::common::batch_code(&failures, paths.len()))
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
+use pdr::eval::events::{self as ev_eval, EventRow};
 use pdr::events::{Event, Wrist};
 use pdr::pipeline::{self, Options};
 use pdr::settings::EventSettings;
@@ -136,161 +137,35 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-#[derive(Default, Clone, Copy, serde::Serialize)]
-struct Counts {
-    truth: usize,
-    detected: usize,
-    matched: usize,
-}
-
-#[derive(serde::Serialize)]
-struct Row {
-    name: String,
-    minutes: f64,
-    per_type: std::collections::BTreeMap<String, Counts>,
-    offset_error_s: Option<f64>,
-}
-
 pub fn eval(a: EvalArgs) -> u8 {
-    let paths = match crate::common::expand(&a.paths) {
-        Ok(p) => p,
-        Err(c) => return c,
-    };
-    let results: Vec<pdr::Result<Row>> = paths
+    crate::common::finish_batch(go_eval(&a))
+}
+
+fn go_eval(a: &EvalArgs) -> pdr::Result<u8> {
+    let mut s = EventSettings::default();
+    a.opts.apply(&mut s)?;
+    let paths = pdr::io::find_recordings(&a.paths)?;
+    let results: Vec<pdr::Result<EventRow>> = paths
         .par_iter()
         .progress_with(crate::common::progress(paths.len(), "recordings"))
-        .map(|p| {
-            let rec = pdr::io::read(p, a.format.0)?;
-            let d = detect(&rec, &a.opts)?;
-            let truth = rec.truth.events.clone().unwrap_or_default();
-            let mut per_type: std::collections::BTreeMap<String, Counts> = Default::default();
-            let kinds: std::collections::BTreeSet<String> = truth
-                .iter()
-                .map(|e| e.kind.clone())
-                .chain(d.events.iter().map(|e| e.kind.clone()))
-                .collect();
-            for k in kinds {
-                let tt: Vec<f64> = truth.iter().filter(|e| e.kind == k).map(|e| e.t).collect();
-                let dd: Vec<f64> = d
-                    .events
-                    .iter()
-                    .filter(|e| e.kind == k)
-                    .map(|e| e.t)
-                    .collect();
-                let pairs = pdr::eval::steps::match_pairs(&tt, &dd, a.tolerance);
-                per_type.insert(
-                    k,
-                    Counts {
-                        truth: tt.len(),
-                        detected: dd.len(),
-                        matched: pairs.len(),
-                    },
-                );
-            }
-            let acc = rec.require(pdr::SensorKind::Accelerometer)?;
-            let minutes = (acc.t[acc.len() - 1] - acc.t[0]) / 60.0;
-            let sim = p.join("sim.toml");
-            let true_offset = std::fs::read_to_string(&sim).ok().and_then(|s| {
-                s.parse::<toml::Table>()
-                    .ok()
-                    .and_then(|t| t.get("watch_offset_s").and_then(|v| v.as_float()))
-            });
-            Ok(Row {
-                name: rec.name.clone(),
-                minutes,
-                per_type,
-                offset_error_s: match (d.watch_offset_s, true_offset) {
-                    (Some(e), Some(t)) => Some(e - t),
-                    _ => None,
-                },
-            })
-        })
+        .map(|p| ev_eval::score_recording(&pdr::io::read(p, a.format.0)?, &s, a.tolerance))
         .collect();
     let (rows, failures) = crate::common::partition(&paths, results);
-    if let Err(e) = crate::common::write_rows_csv(a.csv.as_deref(), &rows) {
-        eprintln!("{e}");
-        return 2;
-    }
-    let mut pooled: std::collections::BTreeMap<String, Counts> = Default::default();
-    for r in &rows {
-        for (k, c) in &r.per_type {
-            let p = pooled.entry(k.clone()).or_default();
-            p.truth += c.truth;
-            p.detected += c.detected;
-            p.matched += c.matched;
-        }
-    }
-    let minutes: f64 = rows.iter().map(|r| r.minutes).sum();
-    let ratio = |a: usize, b: usize| {
-        if b == 0 {
-            f64::NAN
-        } else {
-            a as f64 / b as f64
-        }
-    };
-    // Without any truth of a type (a data set that does not label it), precision is as
-    // unknown as recall: null, not 0.
-    let precision = |c: &Counts| {
-        if c.truth == 0 {
-            f64::NAN
-        } else {
-            ratio(c.matched, c.detected)
-        }
-    };
-    let offsets: Vec<f64> = rows.iter().filter_map(|r| r.offset_error_s).collect();
+    crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;
     if a.json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "recordings": rows,
-            "pooled": pooled.iter().map(|(k, c)| (k.clone(), serde_json::json!({
-                "truth": c.truth, "detected": c.detected, "matched": c.matched,
-                "precision": precision(c), "recall": ratio(c.matched, c.truth),
-                "per_minute": c.detected as f64 / minutes.max(1e-9),
-            }))).collect::<serde_json::Map<_, _>>(),
-            "minutes": minutes,
-            "max_abs_offset_error_s": offsets.iter().map(|o| o.abs()).fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v)))),
             "failed": crate::common::failures_json(&failures),
             "skipped": crate::common::skipped_json(&failures),
         });
+        if let (Some(m), serde_json::Value::Object(x)) =
+            (v.as_object_mut(), ev_eval::summary_json(&rows))
+        {
+            m.extend(x);
+        }
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
-        println!(
-            "events of {} recording(s), {:.1} minutes, tolerance ±{} s",
-            rows.len(),
-            minutes,
-            a.tolerance
-        );
-        println!(
-            "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8}",
-            "type", "truth", "detected", "matched", "precision", "recall", "per min"
-        );
-        for (k, c) in &pooled {
-            // Precision needs detections, recall needs truth: say which is missing.
-            let cell = |x: f64, none: &str| {
-                if x.is_finite() {
-                    format!("{x:.3}")
-                } else {
-                    none.to_string()
-                }
-            };
-            println!(
-                "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8.2}",
-                k,
-                c.truth,
-                c.detected,
-                c.matched,
-                cell(precision(c), if c.truth == 0 { "no truth" } else { "none" }),
-                cell(ratio(c.matched, c.truth), "no truth"),
-                c.detected as f64 / minutes.max(1e-9)
-            );
-        }
-        if !offsets.is_empty() {
-            let worst = offsets.iter().map(|o| o.abs()).fold(0.0, f64::max);
-            println!(
-                "watch clock offset: worst error {:.1} ms over {} recording(s)",
-                worst * 1000.0,
-                offsets.len()
-            );
-        }
+        print!("{}", ev_eval::table(&rows, a.tolerance));
     }
-    crate::common::batch_code(&failures, paths.len())
+    Ok(crate::common::batch_code(&failures, paths.len()))
 }

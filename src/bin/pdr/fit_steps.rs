@@ -47,9 +47,12 @@ pub fn run(a: Args) -> u8 {
             return 2;
         }
     };
-    let paths = match crate::common::expand(&a.paths) {
+    let paths = match pdr::io::find_recordings(&a.paths) {
         Ok(p) => p,
-        Err(c) => return c,
+        Err(e) => {
+            crate::common::print_error(&e);
+            return 2;
+        }
     };
     let results: Vec<Result<FitWalk, pdr::Error>> = paths
         .par_iter()

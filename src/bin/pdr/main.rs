@@ -9,12 +9,15 @@ mod common;
 mod demo;
 mod eval;
 mod eval_attitude;
+mod eval_distance;
+mod eval_headings;
 mod eval_steps;
 mod eval_track;
 mod events;
 mod fit_steps;
 mod info;
 mod map;
+mod parse;
 mod report;
 mod simulate;
 mod steps;
@@ -100,88 +103,7 @@ fn main() -> ExitCode {
     ExitCode::from(code)
 }
 
-/// Value parsers for numeric options: finite numbers in a range, said in the message.
-pub fn finite(s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number"))?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' is not a finite number"))
-    }
-}
-
-fn in_range(s: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
-    let v = finite(s)?;
-    pdr::config::check_range("the value", v, lo, hi, unit).map_err(|e| e.to_string())
-}
-
-/// A person's height in metres (0.5 to 2.5).
-pub fn height(s: &str) -> Result<f64, String> {
-    pdr::config::check_height(finite(s)?).map_err(|e| e.to_string())
-}
-
-/// A magnetic declination, degrees.
-pub fn declination(s: &str) -> Result<f64, String> {
-    in_range(s, -180.0, 180.0, "degrees")
-}
-
-pub fn latitude(s: &str) -> Result<f64, String> {
-    in_range(s, -90.0, 90.0, "degrees")
-}
-
-pub fn longitude(s: &str) -> Result<f64, String> {
-    in_range(s, -180.0, 180.0, "degrees")
-}
-
-/// A time or duration in seconds, > 0.
-pub fn positive(s: &str) -> Result<f64, String> {
-    let v = finite(s)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' must be greater than 0"))
-    }
-}
-
-/// A time or duration in seconds, ≥ 0.
-pub fn non_negative(s: &str) -> Result<f64, String> {
-    let v = finite(s)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("'{s}' must be 0 or more"))
-    }
-}
-
-/// A plot's file name: SVG only (checked before any work is done).
-pub fn svg_path(s: &str) -> Result<std::path::PathBuf, String> {
-    let p = std::path::PathBuf::from(s);
-    pdr::report::check_svg_path(&p).map_err(|e| e.to_string())?;
-    Ok(p)
-}
-
-/// A count of at least 1.
-pub fn count(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
-        _ => Err(format!("'{s}' must be a whole number of at least 1")),
-    }
-}
-
-/// `--format`: `auto` (the default, `None`) sniffs the format.
-#[derive(Clone, Copy, Debug)]
-pub struct InputFormat(pub Option<pdr::Format>);
-
-impl std::str::FromStr for InputFormat {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        if s == "auto" {
-            Ok(InputFormat(None))
-        } else {
-            s.parse().map(|f| InputFormat(Some(f)))
-        }
-    }
-}
+pub use parse::{
+    InputFormat, count, declination, finite, height, latitude, longitude, non_negative, positive,
+    svg_path,
+};

@@ -38,7 +38,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let window = a
         .window
         .as_deref()
-        .map(|w| crate::common::parse_window(w, "--window"))
+        .map(|w| crate::parse::parse_window(w, "--window"))
         .transpose()?;
     let mut job = a.opts.job(pdr::filter::Smoothing::All)?;
     // Particle snapshots for the report's slider.

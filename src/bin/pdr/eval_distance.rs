@@ -1,0 +1,73 @@
+//! `pdr eval distance`: walked distance (step lengths from a profile) against the true
+//! distance (the scoring and the table are `pdr::eval::distance`).
+
+use std::path::PathBuf;
+
+use indicatif::ParallelProgressIterator;
+use rayon::prelude::*;
+
+use pdr::eval::distance;
+use pdr::steps::Profile;
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk --model tian -o tian.toml\n  pdr eval distance walk2 --profile tian.toml"
+)]
+pub struct DistanceArgs {
+    #[command(flatten)]
+    pub common: crate::eval_steps::Common,
+    /// The step-length profile (from `pdr fit-steps`).
+    #[arg(long, required = true, value_name = "FILE")]
+    pub profile: PathBuf,
+    /// Ignore per-person constants in the profile and use the global K.
+    #[arg(long)]
+    pub global_k: bool,
+}
+
+pub fn dist(a: DistanceArgs) -> u8 {
+    crate::common::finish_batch(go_dist(&a))
+}
+
+fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
+    let settings = a.common.step.load()?;
+    let profile = Profile::load(&a.profile)?;
+    let paths = pdr::io::find_recordings(&a.common.paths)?;
+    let results: Vec<pdr::Result<distance::DistRow>> = paths
+        .par_iter()
+        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .map(|p| {
+            let rec = pdr::io::read(p, a.common.format.0)?;
+            distance::score_recording(&rec, &settings, &profile, a.global_k)
+        })
+        .collect();
+    let (rows, failures) = crate::common::partition(&paths, results);
+    crate::common::write_rows_csv(a.common.csv.as_deref(), &rows)?;
+    if a.common.json {
+        let mut v = serde_json::json!({
+            "profile": profile,
+            "recordings": rows,
+            "failed": crate::common::failures_json(&failures),
+            "skipped": crate::common::skipped_json(&failures),
+        });
+        if let (Some(m), serde_json::Value::Object(s)) =
+            (v.as_object_mut(), distance::summary_json(&rows))
+        {
+            m.extend(s);
+        }
+        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+    } else {
+        let per_person = if !a.global_k && !profile.per_person.is_empty() {
+            ", per-person K"
+        } else {
+            ""
+        };
+        let line = format!(
+            "profile {} (model {}, K = {:.4}{per_person})",
+            a.profile.display(),
+            profile.model.name(),
+            profile.k,
+        );
+        print!("{}", distance::table(&rows, &line));
+    }
+    Ok(crate::common::batch_code(&failures, paths.len()))
+}

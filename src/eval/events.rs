@@ -1,0 +1,189 @@
+//! Detected events against the true ones: per type, one-to-one matching within a
+//! tolerance (nearest first), precision, recall and detections per minute; for simulated
+//! walks also the error of the estimated watch clock offset.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write;
+
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::recording::{Recording, SensorKind};
+use crate::settings::EventSettings;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Counts {
+    pub truth: usize,
+    pub detected: usize,
+    pub matched: usize,
+}
+
+impl Counts {
+    /// matched / detected; unknown (NaN) without any truth of the type (a data set that
+    /// does not label it), as recall is.
+    pub fn precision(&self) -> f64 {
+        if self.truth == 0 {
+            f64::NAN
+        } else {
+            ratio(self.matched, self.detected)
+        }
+    }
+
+    pub fn recall(&self) -> f64 {
+        ratio(self.matched, self.truth)
+    }
+}
+
+fn ratio(a: usize, b: usize) -> f64 {
+    if b == 0 {
+        f64::NAN
+    } else {
+        a as f64 / b as f64
+    }
+}
+
+/// One recording's events.
+#[derive(Clone, Debug, Serialize)]
+pub struct EventRow {
+    pub name: String,
+    pub minutes: f64,
+    pub per_type: BTreeMap<String, Counts>,
+    /// Estimated − true watch clock offset, s (simulated walks: `sim.toml` beside them).
+    pub offset_error_s: Option<f64>,
+}
+
+/// Detects the events of `rec` (steps and headings from the default pipeline) and
+/// matches them to its true events within `tolerance_s`.
+pub fn score_recording(
+    rec: &Recording,
+    settings: &EventSettings,
+    tolerance_s: f64,
+) -> Result<EventRow> {
+    let sh = crate::pipeline::steps_and_headings(rec, &Default::default())?;
+    let d = crate::events::detect(rec, &sh.steps, settings.clock(), settings.wrist)?;
+    let truth = rec.truth.events.clone().unwrap_or_default();
+    let kinds: BTreeSet<&str> = truth
+        .iter()
+        .map(|e| e.kind.as_str())
+        .chain(d.events.iter().map(|e| e.kind.as_str()))
+        .collect();
+    let mut per_type = BTreeMap::new();
+    for k in kinds {
+        let tt: Vec<f64> = truth.iter().filter(|e| e.kind == k).map(|e| e.t).collect();
+        let dd: Vec<f64> = d
+            .events
+            .iter()
+            .filter(|e| e.kind == k)
+            .map(|e| e.t)
+            .collect();
+        let pairs = super::steps::match_pairs(&tt, &dd, tolerance_s);
+        per_type.insert(
+            k.to_string(),
+            Counts {
+                truth: tt.len(),
+                detected: dd.len(),
+                matched: pairs.len(),
+            },
+        );
+    }
+    let acc = rec.require(SensorKind::Accelerometer)?;
+    let minutes = (acc.t[acc.len() - 1] - acc.t[0]) / 60.0;
+    let true_offset = std::fs::read_to_string(rec.source.join("sim.toml"))
+        .ok()
+        .and_then(|s| s.parse::<toml::Table>().ok())
+        .and_then(|t| t.get("watch_offset_s").and_then(|v| v.as_float()));
+    Ok(EventRow {
+        name: rec.name.clone(),
+        minutes,
+        per_type,
+        offset_error_s: match (d.watch_offset_s, true_offset) {
+            (Some(e), Some(t)) => Some(e - t),
+            _ => None,
+        },
+    })
+}
+
+/// Counts summed over recordings, per type, and the minutes they span.
+pub fn pool(rows: &[EventRow]) -> (BTreeMap<String, Counts>, f64) {
+    let mut pooled: BTreeMap<String, Counts> = BTreeMap::new();
+    for r in rows {
+        for (k, c) in &r.per_type {
+            let p = pooled.entry(k.clone()).or_default();
+            p.truth += c.truth;
+            p.detected += c.detected;
+            p.matched += c.matched;
+        }
+    }
+    (pooled, rows.iter().map(|r| r.minutes).sum())
+}
+
+/// `{pooled, minutes, max_abs_offset_error_s}` for JSON.
+pub fn summary_json(rows: &[EventRow]) -> serde_json::Value {
+    let (pooled, minutes) = pool(rows);
+    let worst = rows
+        .iter()
+        .filter_map(|r| r.offset_error_s.map(f64::abs))
+        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+    serde_json::json!({
+        "pooled": pooled.iter().map(|(k, c)| (k.clone(), serde_json::json!({
+            "truth": c.truth, "detected": c.detected, "matched": c.matched,
+            "precision": c.precision(), "recall": c.recall(),
+            "per_minute": c.detected as f64 / minutes.max(1e-9),
+        }))).collect::<serde_json::Map<_, _>>(),
+        "minutes": minutes,
+        "max_abs_offset_error_s": worst,
+    })
+}
+
+/// The table `pdr eval events` prints.
+pub fn table(rows: &[EventRow], tolerance_s: f64) -> String {
+    let (pooled, minutes) = pool(rows);
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "events of {} recording(s), {:.1} minutes, tolerance ±{} s",
+        rows.len(),
+        minutes,
+        tolerance_s
+    );
+    let _ = writeln!(
+        o,
+        "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8}",
+        "type", "truth", "detected", "matched", "precision", "recall", "per min"
+    );
+    // Precision needs detections, recall needs truth: say which is missing.
+    let cell = |x: f64, none: &str| {
+        if x.is_finite() {
+            format!("{x:.3}")
+        } else {
+            none.to_string()
+        }
+    };
+    for (k, c) in &pooled {
+        let _ = writeln!(
+            o,
+            "{:<14} {:>6} {:>8} {:>8} {:>9} {:>8} {:>8.2}",
+            k,
+            c.truth,
+            c.detected,
+            c.matched,
+            cell(
+                c.precision(),
+                if c.truth == 0 { "no truth" } else { "none" }
+            ),
+            cell(c.recall(), "no truth"),
+            c.detected as f64 / minutes.max(1e-9)
+        );
+    }
+    let offsets: Vec<f64> = rows.iter().filter_map(|r| r.offset_error_s).collect();
+    if !offsets.is_empty() {
+        let worst = offsets.iter().map(|o| o.abs()).fold(0.0, f64::max);
+        let _ = writeln!(
+            o,
+            "watch clock offset: worst error {:.1} ms over {} recording(s)",
+            worst * 1000.0,
+            offsets.len()
+        );
+    }
+    o
+}
