@@ -124,54 +124,6 @@ pub fn print_error(e: &Error) {
     }
 }
 
-/// Prints a failure list at the end of a batch and returns the exit code. Recordings that
-/// lack the ground truth the evaluation needs are skipped (said on stderr), not failures,
-/// unless every recording was: a folder of mixed recordings evaluates what it can.
-pub fn batch_code(failures: &[(PathBuf, Error)], total: usize) -> u8 {
-    let (skipped, failed): (Vec<_>, Vec<_>) = failures
-        .iter()
-        .partition(|(_, e)| matches!(e, Error::NoTruth { .. }));
-    for (_, e) in &failed {
-        print_error(e);
-    }
-    if !skipped.is_empty() && skipped.len() < total {
-        eprintln!(
-            "skipped {} recording(s) without the ground truth to evaluate against:",
-            skipped.len()
-        );
-        for (_, e) in &skipped {
-            eprintln!("  {e}");
-        }
-    }
-    if failures.len() == total {
-        for (_, e) in skipped.iter().filter(|_| failed.is_empty()) {
-            eprintln!("{e}");
-        }
-        2
-    } else if failed.is_empty() {
-        0
-    } else {
-        eprintln!("{} of {total} recordings failed", failed.len());
-        1
-    }
-}
-
-/// Splits a batch's results into the successes and the failures (with their paths).
-pub fn partition<T>(
-    paths: &[PathBuf],
-    results: Vec<Result<T, Error>>,
-) -> (Vec<T>, Vec<(PathBuf, Error)>) {
-    let mut ok = Vec::new();
-    let mut failed = Vec::new();
-    for (p, r) in paths.iter().zip(results) {
-        match r {
-            Ok(v) => ok.push(v),
-            Err(e) => failed.push((p.clone(), e)),
-        }
-    }
-    (ok, failed)
-}
-
 /// The exit code of a single-recording command: 0, or the error printed and its code.
 pub fn finish(r: Result<(), Error>) -> u8 {
     match r {
@@ -182,49 +134,6 @@ pub fn finish(r: Result<(), Error>) -> u8 {
             2
         }
     }
-}
-
-/// The exit code of a batch command: its own, or a setup error printed and 2.
-pub fn finish_batch(r: Result<u8, Error>) -> u8 {
-    r.unwrap_or_else(|e| {
-        print_error(&e);
-        2
-    })
-}
-
-/// The `failed` list of a batch's `--json`: each path with its error.
-pub fn failures_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
-    failures
-        .iter()
-        .filter(|(_, e)| !matches!(e, Error::NoTruth { .. }))
-        .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "error": e.to_string()}))
-        .collect()
-}
-
-/// The `skipped` list of a batch's `--json`: recordings without the ground truth needed.
-pub fn skipped_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
-    failures
-        .iter()
-        .filter(|(_, e)| matches!(e, Error::NoTruth { .. }))
-        .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "why": e.to_string()}))
-        .collect()
-}
-
-/// A progress bar for a batch of `n` recordings on stderr, drawn only when stderr is a
-/// terminal (quiet when piped or in CI).
-pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() || n < 2 {
-        return indicatif::ProgressBar::hidden();
-    }
-    let pb = indicatif::ProgressBar::new(n as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    pb.set_message(what.to_string());
-    pb
 }
 
 /// Writes one CSV row per recording (see [`pdr::eval::rows_csv`]) when `path` is given.

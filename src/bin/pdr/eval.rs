@@ -17,7 +17,7 @@ pub enum EvalCommand {
     /// Trajectories against ground-truth waypoints (e.g. the ILC traces).
     Track(Box<crate::eval_track::EvalArgs>),
     /// Detected events against the true ones (e.g. simulated walks).
-    Events(crate::events::EvalArgs),
+    Events(crate::eval_events::EvalArgs),
 }
 
 pub fn run(c: EvalCommand) -> u8 {
@@ -40,6 +40,6 @@ pub fn run(c: EvalCommand) -> u8 {
         EvalCommand::Attitude(a) => crate::eval_attitude::run(a),
         EvalCommand::Headings(a) => crate::eval_headings::headings(a),
         EvalCommand::Track(a) => crate::eval_track::eval(*a),
-        EvalCommand::Events(a) => crate::events::eval(a),
+        EvalCommand::Events(a) => crate::eval_events::eval(a),
     }
 }

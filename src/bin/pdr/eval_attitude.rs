@@ -51,7 +51,7 @@ pub struct AttitudeArgs {
 }
 
 pub fn run(a: AttitudeArgs) -> u8 {
-    crate::common::finish_batch(go(&a))
+    crate::batch::finish_batch(go(&a))
 }
 
 fn go(a: &AttitudeArgs) -> pdr::Result<u8> {
@@ -71,14 +71,14 @@ fn go(a: &AttitudeArgs) -> pdr::Result<u8> {
     let paths = pdr::io::find_recordings(&a.paths)?;
     let results: Vec<pdr::Result<AttitudeRow>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .enumerate()
         .map(|(k, p)| {
             let rec = pdr::io::read(p, a.format.0)?;
             att_eval::score_recording(&rec, &e, k == 0 && a.plot.is_some())
         })
         .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
+    let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;
     let preset = a.opts.attitude_preset.as_deref().unwrap_or("default");
     if a.json {
@@ -89,8 +89,8 @@ fn go(a: &AttitudeArgs) -> pdr::Result<u8> {
             "skip_s": a.skip,
             "recordings": rows,
             "summary": att_eval::summary_json(&rows),
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
+            "failed": crate::batch::failures_json(&failures),
+            "skipped": crate::batch::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -117,5 +117,5 @@ fn go(a: &AttitudeArgs) -> pdr::Result<u8> {
         )?;
         eprintln!("plot written to {}", out.display());
     }
-    Ok(crate::common::batch_code(&failures, paths.len()))
+    Ok(crate::batch::batch_code(&failures, paths.len()))
 }

@@ -25,7 +25,7 @@ pub struct DistanceArgs {
 }
 
 pub fn dist(a: DistanceArgs) -> u8 {
-    crate::common::finish_batch(go_dist(&a))
+    crate::batch::finish_batch(go_dist(&a))
 }
 
 fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
@@ -34,20 +34,20 @@ fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
     let paths = pdr::io::find_recordings(&a.common.paths)?;
     let results: Vec<pdr::Result<distance::DistRow>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             distance::score_recording(&rec, &settings, &profile, a.global_k)
         })
         .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
+    let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.common.csv.as_deref(), &rows)?;
     if a.common.json {
         let mut v = serde_json::json!({
             "profile": profile,
             "recordings": rows,
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
+            "failed": crate::batch::failures_json(&failures),
+            "skipped": crate::batch::skipped_json(&failures),
         });
         if let (Some(m), serde_json::Value::Object(s)) =
             (v.as_object_mut(), distance::summary_json(&rows))
@@ -69,5 +69,5 @@ fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
         );
         print!("{}", distance::table(&rows, &line));
     }
-    Ok(crate::common::batch_code(&failures, paths.len()))
+    Ok(crate::batch::batch_code(&failures, paths.len()))
 }

@@ -42,7 +42,7 @@ pub struct HeadingsArgs {
 }
 
 pub fn headings(a: HeadingsArgs) -> u8 {
-    crate::common::finish_batch(go_headings(&a))
+    crate::batch::finish_batch(go_headings(&a))
 }
 
 fn go_headings(a: &HeadingsArgs) -> pdr::Result<u8> {
@@ -57,20 +57,20 @@ fn go_headings(a: &HeadingsArgs) -> pdr::Result<u8> {
     let paths = pdr::io::find_recordings(&a.paths)?;
     let results: Vec<pdr::Result<HeadingRow>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| head_eval::score_recording(&pdr::io::read(p, a.format.0)?, &o))
         .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
+    let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;
     if a.json {
         let v = serde_json::json!({
             "recordings": rows,
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
+            "failed": crate::batch::failures_json(&failures),
+            "skipped": crate::batch::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         print!("{}", head_eval::table(&rows));
     }
-    Ok(crate::common::batch_code(&failures, paths.len()))
+    Ok(crate::batch::batch_code(&failures, paths.len()))
 }

@@ -60,7 +60,7 @@ pub struct StepsArgs {
 }
 
 pub fn steps(a: StepsArgs) -> u8 {
-    crate::common::finish_batch(go_steps(&a))
+    crate::batch::finish_batch(go_steps(&a))
 }
 
 fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
@@ -73,13 +73,13 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
     let paths = pdr::io::find_recordings(&a.common.paths)?;
     let results: Vec<pdr::Result<step_eval::StepRow>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.common.format.0)?;
             step_eval::score_recording(&rec, &settings, a.tolerance, a.truth_debounce)
         })
         .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
+    let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.common.csv.as_deref(), &rows)?;
     let preset = a.common.step.preset_name();
     if let Some(out) = &a.plot {
@@ -112,8 +112,8 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
             "recordings": rows,
             "summary": summary,
             "per_carrying_mode": modes,
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
+            "failed": crate::batch::failures_json(&failures),
+            "skipped": crate::batch::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
@@ -125,5 +125,5 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
         let setup = format!("preset {preset}, tolerance ±{} s{debounce}", a.tolerance);
         print!("{}", step_eval::table(&rows, &setup));
     }
-    Ok(crate::common::batch_code(&failures, paths.len()))
+    Ok(crate::batch::batch_code(&failures, paths.len()))
 }

@@ -66,7 +66,7 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
     let maps = MapCache::default();
     let results: Vec<pdr::Result<RecordingScore>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.format.0)?;
             waypoints_of(&rec)?;
@@ -82,7 +82,7 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
             score_run(&rec, &run)
         })
         .collect();
-    let (rows, failures) = crate::common::partition(&paths, results);
+    let (rows, failures) = crate::batch::partition(&paths, results);
     let pooled = pool(&rows);
     if let Some(out) = &a.plot_cdf {
         let title = format!(
@@ -102,12 +102,12 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
             "pooled": pooled.json(),
             "recoveries": pooled.recoveries,
             "wall_passes": pooled.wall_passes,
-            "failed": crate::common::failures_json(&failures),
-            "skipped": crate::common::skipped_json(&failures),
+            "failed": crate::batch::failures_json(&failures),
+            "skipped": crate::batch::skipped_json(&failures),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         print!("{}", pooled.table(&rows));
     }
-    Ok(crate::common::batch_code(&failures, paths.len()))
+    Ok(crate::batch::batch_code(&failures, paths.len()))
 }

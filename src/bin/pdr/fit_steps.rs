@@ -56,7 +56,7 @@ pub fn run(a: Args) -> u8 {
     };
     let results: Vec<Result<FitWalk, pdr::Error>> = paths
         .par_iter()
-        .progress_with(crate::common::progress(paths.len(), "recordings"))
+        .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = pdr::io::read(p, a.format.0)?;
             let d = rec
@@ -75,12 +75,12 @@ pub fn run(a: Args) -> u8 {
             })
         })
         .collect();
-    let (walks, failures) = crate::common::partition(&paths, results);
+    let (walks, failures) = crate::batch::partition(&paths, results);
     let profile = match fit(a.model, &walks, a.per_person, a.height) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("{e}");
-            crate::common::batch_code(&failures, paths.len());
+            crate::batch::batch_code(&failures, paths.len());
             return 2;
         }
     };
@@ -110,5 +110,5 @@ pub fn run(a: Args) -> u8 {
             println!("written {}", o.display());
         }
     }
-    crate::common::batch_code(&failures, paths.len())
+    crate::batch::batch_code(&failures, paths.len())
 }

@@ -4,12 +4,14 @@
 //! usage, with `file:line: message` on stderr.
 
 mod attitude;
+mod batch;
 mod calibrate;
 mod common;
 mod demo;
 mod eval;
 mod eval_attitude;
 mod eval_distance;
+mod eval_events;
 mod eval_headings;
 mod eval_steps;
 mod eval_track;
