@@ -6,6 +6,37 @@
 //!
 //! The data flows one way: [`io::read`] → [`Recording`] (SI units, the file's own clock) →
 //! calibration → attitude → steps → headings → trajectory → particle filter → evaluation.
+//! [`Settings`] hold every stage's settings (one TOML file); [`pipeline::track`] runs the
+//! whole chain on a recording, [`tracker::Tracker`] the same chain sample by sample (an
+//! app's live position), and [`eval`] scores the result against ground truth.
+//!
+//! The whole pipeline on a recording and its floor plan:
+//!
+//! ```
+//! use std::sync::Arc;
+//! use pdr::pipeline::{self, TrackJob};
+//!
+//! // An ILC trace (a phone walked through a mall, with surveyed waypoints) and its floor.
+//! let floor = "tests/fixtures/ilc/site1/B1";
+//! let rec = pdr::io::read(format!("{floor}/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz").as_ref(), None)?;
+//! let map = Arc::new(pdr::map::load(floor.as_ref())?);
+//!
+//! // Default settings, starting at the first waypoint (`TrackJob::default()`).
+//! let mut job = TrackJob::default();
+//! job.options.settings.filter.particles = 1000;
+//! let run = pipeline::track(&rec, &job, Some(map))?;
+//! let path = run.best(); // the particle filter's trajectory: one pose per step
+//! println!("{} steps; at the end x = {:.1} m, y = {:.1} m", run.sh.steps.len(),
+//!          path.last().unwrap().x, path.last().unwrap().y);
+//!
+//! // Against the surveyed waypoints: the filter beats dead reckoning alone.
+//! let score = pdr::eval::track::score_run(&rec, &run)?;
+//! let (shs, pf) = (score.stats["shs"].mean, score.stats["filter"].mean);
+//! assert!(pf < 6.0 && pf < shs, "filter {pf:.2} m, SHS {shs:.2} m");
+//! # Ok::<(), pdr::Error>(())
+//! ```
+//!
+//! Reading one stream:
 //!
 //! ```
 //! use pdr::{io, SensorKind};

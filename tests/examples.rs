@@ -170,34 +170,26 @@ fn every_doc_example_on_the_data_sets_runs() {
     }
 }
 
-/// docs/settings.md lists every key of every settings file, so that it cannot drift from
-/// the code (regenerate its tables from `cargo run --example settings_json`).
+#[path = "../examples/settings_doc.rs"]
+mod settings_doc;
+
+/// docs/settings.md is what `cargo run --example settings_doc` makes of the settings
+/// structs' defaults and doc comments, so that it cannot drift from the code.
 #[test]
-fn the_settings_docs_list_every_key() {
+fn the_settings_docs_are_generated_from_the_code() {
     let doc = std::fs::read_to_string(root().join("docs/settings.md")).unwrap();
-    let structs = [
-        (
-            "step detector",
-            serde_json::to_value(pdr::steps::DetectorSettings::default()).unwrap(),
-        ),
-        (
-            "attitude filter",
-            serde_json::to_value(pdr::attitude::EkfSettings::default()).unwrap(),
-        ),
-        (
-            "particle filter",
-            serde_json::to_value(pdr::filter::PfSettings::default()).unwrap(),
-        ),
-        (
-            "simulator",
-            serde_json::to_value(pdr::sim::SimSettings::default()).unwrap(),
-        ),
-    ];
-    for (what, v) in structs {
-        for k in v.as_object().unwrap().keys() {
+    let generated = settings_doc::generate();
+    assert!(
+        doc == generated,
+        "docs/settings.md is out of date: run `cargo run --example settings_doc > docs/settings.md`"
+    );
+    // Every key of the one settings file is in it.
+    let v = serde_json::to_value(pdr::Settings::default()).unwrap();
+    for (table, keys) in v.as_object().unwrap() {
+        for k in keys.as_object().unwrap().keys() {
             assert!(
                 doc.contains(&format!("| `{k}` |")),
-                "docs/settings.md lacks the {what} setting `{k}`"
+                "[{table}] {k} is not documented"
             );
         }
     }
