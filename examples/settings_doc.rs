@@ -199,7 +199,7 @@ default yet.
     ));
     o.push_str("\n## Landmark events (`[events]`)\n\n");
     o.push_str(&table(
-        "src/settings.rs",
+        "src/events/source.rs",
         "EventSettings",
         &EventSettings::default(),
         None,

@@ -57,6 +57,7 @@ pub mod events;
 pub mod filter;
 pub mod io;
 pub mod map;
+pub mod math;
 pub mod pipeline;
 pub mod pose;
 pub mod recording;

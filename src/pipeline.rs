@@ -5,14 +5,13 @@ use std::sync::Arc;
 
 use nalgebra::UnitQuaternion;
 
-use crate::attitude::{self, Calibration};
+use crate::attitude;
 use crate::error::{Error, Result};
 use crate::events::{Event, EventSource};
 use crate::filter::{FilterSummary, MapFilter, ResolvedStart, Smoothing, StartSpec, dead_reckon};
 use crate::map::FloorMap;
 use crate::pose::{Pose, Trajectory};
 use crate::recording::{Recording, SensorKind, Stream};
-use crate::settings::Settings;
 use crate::steps::{LengthModel, Profile, Step};
 use crate::tracker::{Tracker, TrackerSetup, Update};
 
@@ -33,15 +32,7 @@ pub fn default_profile() -> Profile {
     }
 }
 
-/// What one run needs besides the recording: the settings, the calibrations (from
-/// `pdr calibrate`) and the walker's height when the caller knows it (it wins over the
-/// recording's and the settings').
-#[derive(Clone, Debug, Default)]
-pub struct Options {
-    pub settings: Settings,
-    pub calibs: Vec<Calibration>,
-    pub height_m: Option<f64>,
-}
+pub use crate::tracker::Options;
 
 /// Steps with lengths and headings, and the attitude they came from.
 pub struct StepsAndHeadings {
@@ -334,41 +325,6 @@ impl TrackRun {
         ))
         .chain(s.events_ignored.iter().map(|w| format!("  ignored: {w}")))
         .collect()
-    }
-
-    /// What a user wants after a run: steps, time, distance, and the errors at the
-    /// recording's waypoints when it has them.
-    pub fn headline(&self, rec: &Recording) -> Option<String> {
-        let rows = self.best();
-        let (first, last) = (rows.first()?, rows.last()?);
-        let walked: f64 = rows
-            .windows(2)
-            .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
-            .sum();
-        let mut s = format!(
-            "{}: {} steps over {:.1} s, {:.1} m walked ({})",
-            rec.name,
-            rows.len() - 1,
-            last.t - first.t,
-            walked,
-            if self.filter.is_some() {
-                "particle filter on the map"
-            } else {
-                "step-and-heading, no map"
-            }
-        );
-        if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
-            let e = crate::eval::track::waypoint_errors(rows, wps);
-            let st = crate::eval::Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
-            s.push_str(&format!(
-                "\nerror at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
-                st.n,
-                crate::eval::Num(st.mean),
-                crate::eval::Num(st.median),
-                crate::eval::Num(st.max)
-            ));
-        }
-        Some(s)
     }
 }
 

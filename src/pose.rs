@@ -64,6 +64,28 @@ pub fn position_at(track: &[Pose], t: f64) -> Option<[f64; 2]> {
     Some([a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)])
 }
 
+/// The map frame's geographic reference (ILC's convention): x east and y north in metres
+/// from (lon0, lat0), on a sphere of R = 6378137 m scaled by cos φ in x.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GeoRef {
+    pub lon0: f64,
+    pub lat0: f64,
+    /// The reference latitude φ, degrees.
+    pub phi_deg: f64,
+}
+
+const R_EARTH: f64 = 6_378_137.0;
+
+impl GeoRef {
+    /// Map metres → (lon, lat) degrees.
+    pub fn lonlat(&self, x: f64, y: f64) -> [f64; 2] {
+        [
+            self.lon0 + (x / (R_EARTH * self.phi_deg.to_radians().cos())).to_degrees(),
+            self.lat0 + (y / R_EARTH).to_degrees(),
+        ]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

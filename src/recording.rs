@@ -13,7 +13,6 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::io::Format;
 
 /// What a stream measures. Units inside pdr are fixed per kind (see [`SensorKind::unit`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -218,11 +217,100 @@ pub struct PoseSample {
     pub position: Option<[f64; 3]>,
 }
 
-/// Something that happened at an instant: a door opened, stairs, a button press.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The input formats pdr reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    Oxford,
+    Sle,
+    Senslogs,
+    Ilc,
+    Csv,
+    Folder,
+    Sensorlog,
+    Phyphox,
+    Sensorlogger,
+}
+
+impl Format {
+    pub const ALL: [Format; 9] = [
+        Format::Oxford,
+        Format::Sle,
+        Format::Senslogs,
+        Format::Ilc,
+        Format::Csv,
+        Format::Folder,
+        Format::Sensorlog,
+        Format::Phyphox,
+        Format::Sensorlogger,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Oxford => "oxford",
+            Format::Sle => "sle",
+            Format::Senslogs => "senslogs",
+            Format::Ilc => "ilc",
+            Format::Csv => "csv",
+            Format::Folder => "folder",
+            Format::Sensorlog => "sensorlog",
+            Format::Phyphox => "phyphox",
+            Format::Sensorlogger => "sensorlogger",
+        }
+    }
+}
+
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Serialize for Format {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Format, String> {
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Format::ALL.iter().map(|f| f.name()).collect();
+                format!(
+                    "unknown format '{s}'; use auto or one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// Something that happened at an instant: a door opened, stairs, a button press, a
+/// detected turn. The same type for a recording's true events, a log file's and pdr's
+/// detectors'.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Event {
+    /// Seconds on the recording's clock.
     pub t: f64,
+    /// Lower case; `type` in files and JSON, as in the events CSV.
+    #[serde(rename = "type")]
     pub kind: String,
+    /// 0..1; 1 for a logged event.
+    pub confidence: f64,
+    pub device: Option<String>,
+}
+
+impl Event {
+    pub fn new(t: f64, kind: &str, confidence: f64) -> Event {
+        Event {
+            t,
+            kind: kind.into(),
+            confidence,
+            device: None,
+        }
+    }
 }
 
 /// Whatever ground truth the file carries; `None` means "not in this recording".

@@ -18,7 +18,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::attitude::EkfSettings;
 use crate::error::{Error, Result};
-use crate::events::Wrist;
 use crate::filter::PfSettings;
 use crate::steps::heading::HeadingMethod;
 use crate::steps::length::StepLength;
@@ -146,34 +145,7 @@ impl Default for HeadingSettings {
     }
 }
 
-/// Landmark event detection.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct EventSettings {
-    /// The watch's clock: watch = phone + this many seconds; none (the default): estimated
-    /// from the two devices' accelerations.
-    pub watch_offset_s: Option<f64>,
-    /// Whose gyroscope is the hand that opens doors: `watch` or `phone`.
-    pub wrist: Wrist,
-}
-
-impl Default for EventSettings {
-    fn default() -> Self {
-        EventSettings {
-            watch_offset_s: None,
-            wrist: Wrist::Watch,
-        }
-    }
-}
-
-impl EventSettings {
-    pub fn clock(&self) -> crate::events::WatchClock {
-        match self.watch_offset_s {
-            Some(o) => crate::events::WatchClock::Offset(o),
-            None => crate::events::WatchClock::Auto,
-        }
-    }
-}
+pub use crate::events::EventSettings;
 
 impl Settings {
     /// `default` (pdr's) or `thesis` (the thesis's step detector and attitude filter).

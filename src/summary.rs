@@ -105,21 +105,7 @@ impl StreamSummary {
     }
 }
 
-/// The median of `v` (reorders it); `None` when empty.
-pub fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let n = v.len();
-    let (_, m, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
-    let hi = *m;
-    if n % 2 == 1 {
-        Some(hi)
-    } else {
-        let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Some(0.5 * (lo + hi))
-    }
-}
+pub use crate::math::median;
 
 impl RecordingSummary {
     pub fn of(r: &Recording) -> RecordingSummary {

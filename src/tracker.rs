@@ -32,12 +32,22 @@ use crate::error::Result;
 use crate::events::Event;
 use crate::filter::{FilterSummary, MapFilter, ResolvedStart, Start};
 use crate::map::{FloorMap, Landmark};
-use crate::pipeline::{HeadingSource, Options};
 use crate::pose::Pose;
 use crate::recording::SensorKind;
+use crate::settings::{HeadingSource, Settings};
 use crate::steps::heading::{HeadingEstimator, forward_hint};
 use crate::steps::length::StepLength;
 use crate::steps::{Step, StepDetector};
+
+/// What one run needs besides the recording: the settings, the calibrations (from
+/// `pdr calibrate`) and the walker's height when the caller knows it (it wins over the
+/// recording's and the settings').
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    pub settings: Settings,
+    pub calibs: Vec<Calibration>,
+    pub height_m: Option<f64>,
+}
 
 /// What the tracker found, as soon as it is known.
 #[derive(Clone, Debug, PartialEq)]

@@ -398,3 +398,60 @@ fn geojson_output_is_in_lon_lat() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("geographic reference"), "{}", r.stderr);
 }
+
+/// One settings file for the whole pipeline: its keys change the run, the flags win over
+/// it, and a bad key or value is refused with the file, the line or the key.
+#[test]
+fn one_settings_file_and_flags_over_it() {
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let rec = rec.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("pdr.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "track",
+            rec,
+            "--map",
+            "auto",
+            "--settings",
+            s.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        pdr(&args)
+    };
+    std::fs::write(
+        &s,
+        "[filter]\nparticles = 300\nseed = 4\n[length]\nk = 0.25\n",
+    )
+    .unwrap();
+    let a = run(&[]);
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    // The same settings given as flags give the same trajectory...
+    let b = pdr(&[
+        "track",
+        rec,
+        "--map",
+        "auto",
+        "--particles",
+        "300",
+        "--seed",
+        "4",
+    ]);
+    assert_ne!(a.stdout, b.stdout, "k = 0.25 changed nothing");
+    // ... and a flag wins over the file.
+    let c = run(&["--seed", "5"]);
+    assert_eq!(c.code, 0, "{}", c.stderr);
+    assert_ne!(a.stdout, c.stdout, "--seed did not win over the file");
+    std::fs::write(&s, "[filter]\nparticles = 300\n\n[steps]\nwalk_stdd = 1\n").unwrap();
+    let e = run(&[]);
+    assert_eq!(e.code, 2);
+    assert!(
+        e.stderr.contains("pdr.toml:5") && e.stderr.contains("walk_stdd"),
+        "{}",
+        e.stderr
+    );
+    std::fs::write(&s, "[filter]\nparticles = 100000000000000\n").unwrap();
+    let e = run(&[]);
+    assert_eq!(e.code, 2);
+    assert!(e.stderr.contains("filter.particles"), "{}", e.stderr);
+}

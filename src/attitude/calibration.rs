@@ -579,7 +579,7 @@ pub const STILL_MAX_SD: f64 = 0.1;
 /// The fewest still samples an accelerometer calibration is fitted on.
 pub const MIN_STILL_SAMPLES: usize = 50;
 /// Standard gravity, m/s² (the calibrated accelerometer's magnitude at rest).
-pub const STANDARD_GRAVITY: f64 = 9.80665;
+pub use crate::math::STANDARD_GRAVITY;
 
 #[cfg(test)]
 pub(crate) mod tests {

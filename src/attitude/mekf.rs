@@ -28,9 +28,7 @@ use super::quat;
 use crate::error::Result;
 use crate::signal::MovingStats;
 
-fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0)
-}
+use crate::math::skew;
 
 #[derive(Clone, Debug)]
 pub struct DeviationEkf {

@@ -64,7 +64,7 @@ pub fn score(detected: &[f64], truth: &[f64], tol: f64) -> StepScore {
     let pairs = match_pairs(detected, truth, tol);
     let matched = pairs.len();
     let mut offsets: Vec<f64> = pairs.iter().map(|&(i, j)| detected[i] - truth[j]).collect();
-    let median_offset_s = crate::summary::median(&mut offsets);
+    let median_offset_s = crate::math::median(&mut offsets);
     let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
     let precision = ratio(matched, detected.len());
     let recall = ratio(matched, truth.len());

@@ -37,6 +37,41 @@ pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointEr
     out
 }
 
+/// What a user wants after a run: steps, time, distance, and the errors at the
+/// recording's waypoints when it has them.
+pub fn headline(rec: &Recording, run: &TrackRun) -> Option<String> {
+    let rows = run.best();
+    let (first, last) = (rows.first()?, rows.last()?);
+    let walked: f64 = rows
+        .windows(2)
+        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
+        .sum();
+    let mut s = format!(
+        "{}: {} steps over {:.1} s, {:.1} m walked ({})",
+        rec.name,
+        rows.len() - 1,
+        last.t - first.t,
+        walked,
+        if run.filter.is_some() {
+            "particle filter on the map"
+        } else {
+            "step-and-heading, no map"
+        }
+    );
+    if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
+        let e = waypoint_errors(rows, wps);
+        let st = Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
+        s.push_str(&format!(
+            "\nerror at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
+            st.n,
+            Num(st.mean),
+            Num(st.median),
+            Num(st.max)
+        ));
+    }
+    Some(s)
+}
+
 /// The trajectories compared, in table order: key and column heading.
 pub const METHODS: [(&str, &str); 3] = [("shs", "SHS"), ("filter", "PF"), ("smoothed", "smooth")];
 

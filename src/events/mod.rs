@@ -1,21 +1,21 @@
 //! Events along a walk (a door opened, stairs, standing still, a sharp turn): the landmark
-//! measurements of the particle filter. From a [`log`] (a CSV written by hand or by a
+//! measurements of the particle filter. From a log ([`crate::io::events_log`], a CSV written by hand or by a
 //! recording app's button) or from the sensors ([`detect`]): [`still`], [`turn`], [`door`]
 //! (from a wrist device), [`stairs`] (barometer), with [`align`] for a watch's clock.
 
 pub mod align;
 pub mod detect;
 pub mod door;
-pub mod log;
 pub mod source;
 pub mod stairs;
 pub mod still;
 pub mod turn;
 
+pub use crate::io::events_log::read_csv;
+pub use crate::recording::Event;
 pub use detect::{Detected, WatchClock, Wrist, detect};
 pub use door::DoorDetector;
-pub use log::{Event, read_csv};
-pub use source::EventSource;
+pub use source::{EventSettings, EventSource};
 pub use stairs::StairsDetector;
 pub use still::StillDetector;
 pub use turn::TurnDetector;

@@ -3,11 +3,12 @@
 
 use std::path::Path;
 
+use super::Wrist;
 use super::{Event, detect, read_csv};
 use crate::error::{Error, Result};
 use crate::recording::Recording;
-use crate::settings::EventSettings;
 use crate::steps::Step;
+use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum EventSource {
@@ -65,10 +66,37 @@ impl EventSource {
                         "has no true events to use (only simulated recordings carry them)",
                     )
                 })?
-                .iter()
-                .map(|e| Event::new(e.t, &e.kind, 1.0))
-                .collect()),
+                .to_vec()),
             EventSource::Detect => Ok(detect(rec, steps, settings.clock(), settings.wrist)?.events),
+        }
+    }
+}
+
+/// Landmark event detection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EventSettings {
+    /// The watch's clock: watch = phone + this many seconds; none (the default): estimated
+    /// from the two devices' accelerations.
+    pub watch_offset_s: Option<f64>,
+    /// Whose gyroscope is the hand that opens doors: `watch` or `phone`.
+    pub wrist: Wrist,
+}
+
+impl Default for EventSettings {
+    fn default() -> Self {
+        EventSettings {
+            watch_offset_s: None,
+            wrist: Wrist::Watch,
+        }
+    }
+}
+
+impl EventSettings {
+    pub fn clock(&self) -> super::WatchClock {
+        match self.watch_offset_s {
+            Some(o) => super::WatchClock::Offset(o),
+            None => super::WatchClock::Auto,
         }
     }
 }

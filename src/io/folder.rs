@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::error::Result;
 use crate::io::Format;
 use crate::io::table::Table;
-use crate::recording::{Event, Recording, Waypoint};
+use crate::recording::{Recording, Waypoint};
 
 /// A folder with a `phone.csv`.
 pub fn looks_like(dir: &Path) -> bool {
@@ -76,16 +76,8 @@ pub fn read(dir: &Path) -> Result<Recording> {
     }
     let ev = dir.join("truth_events.csv");
     if ev.is_file() {
-        let (events, _) = crate::events::read_csv(&ev)?;
-        rec.truth.events = Some(
-            events
-                .into_iter()
-                .map(|e| Event {
-                    t: e.t,
-                    kind: e.kind,
-                })
-                .collect(),
-        );
+        let (events, _) = super::events_log::read_csv(&ev)?;
+        rec.truth.events = Some(events);
     }
     Ok(rec)
 }

@@ -18,6 +18,7 @@
 
 pub mod csv;
 pub mod detect;
+pub mod events_log;
 mod find;
 pub mod folder;
 pub mod ilc;
@@ -33,84 +34,12 @@ pub mod trajectory;
 
 pub use find::find_recordings;
 
-use std::fmt;
 use std::path::Path;
-use std::str::FromStr;
-
-use serde::{Serialize, Serializer};
 
 use crate::error::{Error, Result};
 use crate::recording::Recording;
 
-/// The input formats pdr reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Format {
-    Oxford,
-    Sle,
-    Senslogs,
-    Ilc,
-    Csv,
-    Folder,
-    Sensorlog,
-    Phyphox,
-    Sensorlogger,
-}
-
-impl Format {
-    pub const ALL: [Format; 9] = [
-        Format::Oxford,
-        Format::Sle,
-        Format::Senslogs,
-        Format::Ilc,
-        Format::Csv,
-        Format::Folder,
-        Format::Sensorlog,
-        Format::Phyphox,
-        Format::Sensorlogger,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Oxford => "oxford",
-            Format::Sle => "sle",
-            Format::Senslogs => "senslogs",
-            Format::Ilc => "ilc",
-            Format::Csv => "csv",
-            Format::Folder => "folder",
-            Format::Sensorlog => "sensorlog",
-            Format::Phyphox => "phyphox",
-            Format::Sensorlogger => "sensorlogger",
-        }
-    }
-}
-
-impl fmt::Display for Format {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl Serialize for Format {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        s.serialize_str(self.name())
-    }
-}
-
-impl FromStr for Format {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Format, String> {
-        Format::ALL
-            .into_iter()
-            .find(|f| f.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<_> = Format::ALL.iter().map(|f| f.name()).collect();
-                format!(
-                    "unknown format '{s}'; use auto or one of {}",
-                    names.join(", ")
-                )
-            })
-    }
-}
+pub use crate::recording::Format;
 
 /// Reads a recording from a file or folder. `format: None` sniffs it (see [`detect`]).
 pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {

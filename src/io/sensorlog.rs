@@ -21,7 +21,7 @@ use crate::io::Format;
 use crate::io::text::{self, parse_f64};
 use crate::recording::{Device, Recording, SensorKind, Stream};
 
-const G: f64 = 9.80665;
+use crate::math::STANDARD_GRAVITY as G;
 
 /// Does this header line look like SensorLog's?
 pub fn is_header(line: &str) -> bool {

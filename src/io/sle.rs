@@ -22,7 +22,7 @@ use crate::io::text;
 use crate::recording::{Device, Recording, SensorKind, Stream};
 
 /// Standard gravity, m/s².
-pub const G: f64 = 9.80665;
+pub use crate::math::STANDARD_GRAVITY as G;
 
 #[derive(Deserialize)]
 struct Axes {

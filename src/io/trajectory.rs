@@ -64,7 +64,7 @@ impl OutputFormat {
 pub fn trajectory_text(
     rows: &[crate::pose::Pose],
     format: OutputFormat,
-    geo: Option<&crate::map::vector::GeoRef>,
+    geo: Option<&crate::pose::GeoRef>,
 ) -> Result<String> {
     let mut text = String::new();
     match format {

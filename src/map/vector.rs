@@ -56,27 +56,7 @@ impl Default for VectorRules {
 /// Polygons as rings of (x, y); the first ring of each is its outline, the rest holes.
 type Polygon = Vec<Vec<[f64; 2]>>;
 
-/// The map frame's geographic reference (ILC's convention): x east and y north in metres
-/// from (lon0, lat0), on a sphere of R = 6378137 m scaled by cos φ in x.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct GeoRef {
-    pub lon0: f64,
-    pub lat0: f64,
-    /// The reference latitude φ, degrees.
-    pub phi_deg: f64,
-}
-
-const R_EARTH: f64 = 6_378_137.0;
-
-impl GeoRef {
-    /// Map metres → (lon, lat) degrees.
-    pub fn lonlat(&self, x: f64, y: f64) -> [f64; 2] {
-        [
-            self.lon0 + (x / (R_EARTH * self.phi_deg.to_radians().cos())).to_degrees(),
-            self.lat0 + (y / R_EARTH).to_degrees(),
-        ]
-    }
-}
+pub use crate::pose::GeoRef;
 
 /// The geographic reference of a lon/lat GeoJSON plan (from its floor outline's bounding
 /// box), without rasterising it.

@@ -419,7 +419,10 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
     let mut rate_now = 0.0f64;
     for (i, st) in states.iter_mut().enumerate() {
         st.env = env[i];
-        let err = wrap(st.psi_route - cur);
+        // Wrapped by atan2, not `math::wrap`: the rounding differs near ±π and a seed's walk
+        // must stay the walk it always was.
+        let d = st.psi_route - cur;
+        let err = d.sin().atan2(d.cos());
         let want = err.signum() * max_rate.min((2.0 * max_acc * err.abs()).sqrt());
         rate_now += (want - rate_now).clamp(-max_acc * dt, max_acc * dt);
         cur += rate_now * dt;
@@ -596,10 +599,6 @@ fn along(path: &[[f64; 2]], d: f64) -> ([f64; 2], f64) {
         0.0
     };
     (path[n - 1], h)
-}
-
-fn wrap(a: f64) -> f64 {
-    a.sin().atan2(a.cos())
 }
 
 impl Simulation {

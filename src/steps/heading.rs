@@ -332,16 +332,7 @@ impl ForwardInBody {
     }
 }
 
-/// Wraps an angle to (−π, π].
-pub fn wrap(a: f64) -> f64 {
-    let mut x = a % std::f64::consts::TAU;
-    if x > std::f64::consts::PI {
-        x -= std::f64::consts::TAU;
-    } else if x <= -std::f64::consts::PI {
-        x += std::f64::consts::TAU;
-    }
-    x
-}
+pub use crate::math::wrap;
 
 #[cfg(test)]
 mod tests {

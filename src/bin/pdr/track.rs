@@ -61,7 +61,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let text = trajectory_text(run.best(), format, geo.as_ref())?;
     crate::common::write_output(a.output.as_deref(), &text, "the trajectory")?;
     if a.output.as_ref().is_some_and(|p| p.as_os_str() != "-")
-        && let Some(h) = run.headline(&rec)
+        && let Some(h) = pdr::eval::track::headline(&rec, &run)
     {
         eprintln!("{h}");
     }

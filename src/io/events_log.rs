@@ -7,33 +7,9 @@
 
 use std::path::Path;
 
-use serde::Serialize;
-
 use crate::error::{Error, Result};
 use crate::io::table::Table;
-
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Event {
-    /// Seconds on the recording's clock.
-    pub t: f64,
-    /// Lower case; `type` in files and JSON, as in the events CSV.
-    #[serde(rename = "type")]
-    pub kind: String,
-    /// 0..1; 1 for a logged event.
-    pub confidence: f64,
-    pub device: Option<String>,
-}
-
-impl Event {
-    pub fn new(t: f64, kind: &str, confidence: f64) -> Event {
-        Event {
-            t,
-            kind: kind.into(),
-            confidence,
-            device: None,
-        }
-    }
-}
+use crate::recording::Event;
 
 /// Reads an event log; returns the events in time order and notes on what was assumed.
 pub fn read_csv(path: &Path) -> Result<(Vec<Event>, Vec<String>)> {
