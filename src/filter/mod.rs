@@ -1,8 +1,12 @@
 //! Position estimation per step: [`shs`], the step-and-heading system (dead reckoning; the
 //! particle filter's motion model without a map), and the map-aided [`particle`] filter.
 
+pub mod estimate;
+mod kld;
 pub mod map_filter;
+mod motion;
 pub mod particle;
+pub mod resampling;
 pub mod shs;
 pub mod smoother;
 pub mod start;

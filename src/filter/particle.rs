@@ -14,6 +14,9 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
+pub use super::estimate::{Estimate, EstimateKind};
+use super::estimate::{Moments, estimate, moments};
+pub use super::resampling::Resampling;
 use super::smoother::{Lineage, Node, Smoothing};
 use crate::error::{Error, Result};
 use crate::map::Grid;
@@ -73,25 +76,6 @@ pub struct PfSettings {
     pub landmark_sd_m: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EstimateKind {
-    Mmse,
-    Cluster,
-    /// The mode: the weighted mean of the particles in the heaviest 1 m cell. (The
-    /// heaviest particle alone is no mode: after resampling all weights are equal.)
-    Map,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Resampling {
-    Systematic,
-    Stratified,
-    Multinomial,
-    Residual,
-}
-
 impl Default for PfSettings {
     fn default() -> Self {
         PfSettings {
@@ -148,17 +132,6 @@ pub struct Particle {
     /// Step-length scale.
     pub scale: f64,
     pub w: f64,
-}
-
-/// The estimate after a step.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Estimate {
-    pub x: f64,
-    pub y: f64,
-    pub std_x: f64,
-    pub std_y: f64,
-    /// Effective sample size before resampling.
-    pub n_eff: f64,
 }
 
 pub struct ParticleFilter {
@@ -272,9 +245,16 @@ impl ParticleFilter {
 
     /// The estimate of the cloud as it is now.
     pub fn current(&self) -> Estimate {
-        let m = self.moments(0.0, 0.0);
+        let m = moments(&self.particles, 0.0, 0.0);
         let n_eff = m.w * m.w / m.w2.max(1e-300);
-        self.estimate(&m, 0.0, 0.0, n_eff)
+        estimate(
+            &self.particles,
+            self.s.estimate,
+            self.s.cluster_radius_m,
+            &m,
+            (0.0, 0.0),
+            n_eff,
+        )
     }
 
     /// How many steps the whole cloud crossed a wall (and was let through).
@@ -395,49 +375,15 @@ impl ParticleFilter {
     /// One step of measured `length` (m) and `heading` (azimuth, rad, clockwise from
     /// north); returns the estimate after it.
     pub fn step(&mut self, length: f64, heading: f64, grid: &Grid) -> Estimate {
-        let len_noise = Normal::new(0.0, self.s.length_sd.max(1e-9)).expect("sd > 0");
-        let head_noise =
-            Normal::new(0.0, self.s.heading_sd_deg.to_radians().max(1e-9)).expect("sd > 0");
-        // The slow unknowns random-walk with uniform increments of the same sd (a random
-        // walk's sum is Gaussian all the same, and a uniform draw costs a fifth of a
-        // normal one in this loop).
-        let off_walk = 3f64.sqrt() * self.s.offset_walk_deg.to_radians();
-        let sc_walk = 3f64.sqrt() * self.s.scale_walk;
-        let (sh, ch) = heading.sin_cos();
         let (rx, ry) = (self.last.x, self.last.y);
-        let walls = grid.collider();
-        let mut m = Moments::default();
-        for p in &mut self.particles {
-            // Never backwards: a negative draw would let particles dodge walls by stepping
-            // to and fro.
-            let l = length * p.scale * (1.0 + len_noise.sample(&mut self.rng)).max(0.1);
-            // sin/cos of heading + offset + noise by angle addition: the step's heading
-            // once, the offset carried, the small noise by its series.
-            let (sn, cn) = small_sin_cos(head_noise.sample(&mut self.rng));
-            let s1 = sh * p.cos_off + ch * p.sin_off;
-            let c1 = ch * p.cos_off - sh * p.sin_off;
-            let (sin_th, cos_th) = (s1 * cn + c1 * sn, c1 * cn - s1 * sn);
-            let (nx, ny) = (p.x + l * sin_th, p.y + l * cos_th);
-            // A killed particle keeps its weight negated, in case the whole cloud must be
-            // let through (below); it counts as zero everywhere else.
-            if p.w > 0.0 && walls.blocked(p.x, p.y, nx, ny) {
-                p.w = -p.w;
-            }
-            p.x = nx;
-            p.y = ny;
-            let w = off_walk * (2.0 * self.rng.random::<f64>() - 1.0);
-            p.offset += w;
-            let (sw, cw) = small_sin_cos(w);
-            let (so, co) = (
-                p.sin_off * cw + p.cos_off * sw,
-                p.cos_off * cw - p.sin_off * sw,
-            );
-            // Keep (cos, sin) on the unit circle (one Newton step for 1/√(c² + s²)).
-            let k = 1.5 - 0.5 * (so * so + co * co);
-            (p.sin_off, p.cos_off) = (so * k, co * k);
-            p.scale = (p.scale + sc_walk * (2.0 * self.rng.random::<f64>() - 1.0)).clamp(0.3, 3.0);
-            m.add(p.w.max(0.0), nx - rx, ny - ry);
-        }
+        let mut m = super::motion::move_particles(
+            &mut self.particles,
+            &self.s,
+            &mut self.rng,
+            (length, heading),
+            &grid.collider(),
+            (rx, ry),
+        );
         let mut total = m.w;
         if total <= 0.0 || total.is_nan() {
             if self.passes_in_a_row < self.s.max_wall_passes {
@@ -447,7 +393,7 @@ impl ParticleFilter {
                 for p in &mut self.particles {
                     p.w = p.w.abs();
                 }
-                m = self.moments(rx, ry);
+                m = moments(&self.particles, rx, ry);
                 total = m.w;
             } else {
                 // Still against walls: start again around the last estimate, wider each
@@ -458,14 +404,21 @@ impl ParticleFilter {
                 let radius =
                     self.s.start_radius_m.max(1.0) * (1.0 + self.recoveries as f64).min(10.0);
                 self.seed_around(c, radius, grid);
-                m = self.moments(rx, ry);
+                m = moments(&self.particles, rx, ry);
                 total = m.w;
             }
         } else {
             self.passes_in_a_row = 0;
         }
         let n_eff = total * total / m.w2;
-        let est = self.estimate(&m, rx, ry, n_eff);
+        let est = estimate(
+            &self.particles,
+            self.s.estimate,
+            self.s.cluster_radius_m,
+            &m,
+            (rx, ry),
+            n_eff,
+        );
         let resample = n_eff < self.s.resample_below * self.particles.len() as f64;
         if !resample || self.lineage.is_some() {
             // Normalised weights (killed ones 0); resampling alone does not need them.
@@ -553,83 +506,13 @@ impl ParticleFilter {
         }
     }
 
-    /// Weighted sums over the particles, positions relative to (rx, ry).
-    fn moments(&self, rx: f64, ry: f64) -> Moments {
-        let mut m = Moments::default();
-        for p in &self.particles {
-            m.add(p.w.max(0.0), p.x - rx, p.y - ry);
-        }
-        m
-    }
-
-    /// The MMSE estimate (thesis eq. 3-31) and spread from the sums, or the cluster mean.
-    fn estimate(&self, m: &Moments, rx: f64, ry: f64, n_eff: f64) -> Estimate {
-        let (mx, my) = (m.x / m.w, m.y / m.w);
-        let (mut x, mut y) = (rx + mx, ry + my);
-        let vx = (m.xx / m.w - mx * mx).max(0.0);
-        let vy = (m.yy / m.w - my * my).max(0.0);
-        let mode = match self.s.estimate {
-            EstimateKind::Mmse => None,
-            EstimateKind::Cluster => self.dominant_cluster(2.0, self.s.cluster_radius_m),
-            EstimateKind::Map => self.dominant_cluster(1.0, 0.0),
-        };
-        if let Some((cx, cy)) = mode {
-            x = cx;
-            y = cy;
-        }
-        Estimate {
-            x,
-            y,
-            std_x: vx.sqrt(),
-            std_y: vy.sqrt(),
-            n_eff,
-        }
-    }
-
-    /// The weighted mean of the particles in the heaviest `cell` m square, then (radius >
-    /// 0) of those within `radius` of it, refined twice.
-    fn dominant_cluster(&self, cell: f64, radius: f64) -> Option<(f64, f64)> {
-        let mut cells: std::collections::HashMap<(i64, i64), (f64, f64, f64)> =
-            std::collections::HashMap::new();
-        for p in self.particles.iter().filter(|p| p.w > 0.0) {
-            let e = cells
-                .entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64))
-                .or_default();
-            e.0 += p.w;
-            e.1 += p.w * p.x;
-            e.2 += p.w * p.y;
-        }
-        let &(sw, sx, sy) = cells.values().max_by(|a, b| a.0.total_cmp(&b.0))?;
-        let (mut cx, mut cy) = (sx / sw, sy / sw);
-        let r2 = radius * radius;
-        for _ in 0..2 {
-            if radius <= 0.0 {
-                break;
-            }
-            let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
-            for p in &self.particles {
-                if p.w > 0.0 && (p.x - cx).powi(2) + (p.y - cy).powi(2) <= r2 {
-                    sx += p.w * p.x;
-                    sy += p.w * p.y;
-                    sw += p.w;
-                }
-            }
-            if sw <= 0.0 {
-                break;
-            }
-            cx = sx / sw;
-            cy = sy / sw;
-        }
-        Some((cx, cy))
-    }
-
     /// Resampling by `resampling` (systematic by default: one uniform offset, N evenly
     /// spaced pointers into the cumulative weights; the last index is clamped) to the
     /// KLD-sampling count when adaptive, else the same count.
     /// Weights need not be normalised: `total` is their sum (negative ones count as 0).
     fn resample(&mut self, total: f64) {
         let n = if self.s.adaptive {
-            self.kld_count()
+            super::kld::kld_count(&self.particles, &self.s, &mut self.bins)
         } else {
             self.particles.len()
         };
@@ -644,53 +527,16 @@ impl ParticleFilter {
         }
         // Pointers u_j into the cumulative weights, in increasing order (Douc, Cappé &
         // Moulines 2005 compare the schemes).
-        let step = total / n as f64;
         let mut pointers = std::mem::take(&mut self.pointers);
         pointers.clear();
-        match self.s.resampling {
-            Resampling::Systematic => {
-                let u = self.rng.random::<f64>();
-                pointers.extend((0..n).map(|j| (j as f64 + u) * step));
-            }
-            Resampling::Stratified => {
-                for j in 0..n {
-                    pointers.push((j as f64 + self.rng.random::<f64>()) * step);
-                }
-            }
-            Resampling::Multinomial => self.sorted_uniforms(n, total, &mut pointers),
-            Resampling::Residual => {
-                // floor(n·w_i) copies of each particle, the rest multinomial on the
-                // remainders: placed as pointers at each particle's middle.
-                let mut cum = 0.0;
-                let mut rest = Vec::with_capacity(m);
-                for p in &self.particles {
-                    let w = p.w.max(0.0);
-                    let k = (w / step).floor();
-                    for _ in 0..k as usize {
-                        pointers.push(cum + 0.5 * w);
-                    }
-                    rest.push(w - k * step);
-                    cum += w;
-                }
-                let left = n.saturating_sub(pointers.len());
-                let rest_total: f64 = rest.iter().sum();
-                if left > 0 && rest_total > 0.0 {
-                    let mut u = Vec::with_capacity(left);
-                    self.sorted_uniforms(left, rest_total, &mut u);
-                    // Map each remainder pointer back onto the full cumulative weights.
-                    let (mut i, mut rc, mut c) = (0, rest[0], 0.0);
-                    for v in u {
-                        while v > rc && i + 1 < m {
-                            c += self.particles[i].w.max(0.0);
-                            i += 1;
-                            rc += rest[i];
-                        }
-                        pointers.push(c + 0.5 * self.particles[i].w.max(0.0));
-                    }
-                }
-                pointers.sort_by(f64::total_cmp);
-            }
-        }
+        super::resampling::pointers(
+            self.s.resampling,
+            &mut self.rng,
+            &self.particles,
+            n,
+            total,
+            &mut pointers,
+        );
         let mut cum = self.particles[0].w.max(0.0);
         let mut i = 0;
         self.scratch.clear();
@@ -709,91 +555,6 @@ impl ParticleFilter {
         }
         self.pointers = pointers;
         std::mem::swap(&mut self.particles, &mut self.scratch);
-    }
-
-    /// `n` sorted uniforms on [0, total) in O(n), from normalised exponential spacings.
-    fn sorted_uniforms(&mut self, n: usize, total: f64, out: &mut Vec<f64>) {
-        let mut acc = 0.0;
-        for _ in 0..n {
-            acc += -(1.0 - self.rng.random::<f64>()).ln();
-            out.push(acc);
-        }
-        let end = acc - (1.0 - self.rng.random::<f64>()).ln();
-        for v in out.iter_mut() {
-            *v *= total / end;
-        }
-    }
-
-    /// The KLD-sampling particle count for the current cloud (Fox 2003, eq. 13): with k
-    /// occupied bins, n = (k − 1)/(2ε) · (1 − 2/(9(k − 1)) + √(2/(9(k − 1))) · z)³, z the
-    /// 0.99 quantile of N(0, 1).
-    fn kld_count(&mut self) -> usize {
-        let (bm, bo) = (
-            1.0 / self.s.kld_bin_m.max(1e-3),
-            1.0 / self.s.kld_bin_deg.max(1e-3).to_radians(),
-        );
-        self.bins.clear();
-        self.bins
-            .extend(self.particles.iter().filter(|p| p.w > 0.0).map(|p| {
-                let (i, j, k) = (
-                    (p.x * bm).floor() as i64 & 0x1f_ffff,
-                    (p.y * bm).floor() as i64 & 0x1f_ffff,
-                    (p.offset * bo).floor() as i64 & 0x1f_ffff,
-                );
-                ((i << 42) | (j << 21) | k) as u64
-            }));
-        self.bins.sort_unstable();
-        self.bins.dedup();
-        let k = self.bins.len();
-        let max = self.s.particles.max(1);
-        let min = self.s.min_particles.clamp(1, max);
-        if k < 2 {
-            return min;
-        }
-        let (k1, z) = ((k - 1) as f64, 2.326_347_874);
-        let a = 2.0 / (9.0 * k1);
-        let n = k1 / (2.0 * self.s.kld_epsilon.max(1e-6)) * (1.0 - a + a.sqrt() * z).powi(3);
-        (n.ceil() as usize).clamp(min, max)
-    }
-}
-
-/// Running weighted sums for the estimate, fused into the particle loop.
-#[derive(Clone, Copy, Default)]
-struct Moments {
-    w: f64,
-    w2: f64,
-    x: f64,
-    y: f64,
-    xx: f64,
-    yy: f64,
-}
-
-impl Moments {
-    #[inline]
-    fn add(&mut self, w: f64, x: f64, y: f64) {
-        self.w += w;
-        self.w2 += w * w;
-        self.x += w * x;
-        self.y += w * y;
-        self.xx += w * x * x;
-        self.yy += w * y * y;
-    }
-}
-
-/// sin and cos of an angle, by their Taylor series when it is small (|a| < 0.6 rad:
-/// error below 2e-7), else by the library.
-#[inline]
-fn small_sin_cos(a: f64) -> (f64, f64) {
-    if a.abs() < 0.6 {
-        let a2 = a * a;
-        // Multiplications by reciprocals: a division by 6.0 stays a division in the binary.
-        const S: [f64; 3] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0];
-        const C: [f64; 4] = [0.5, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0];
-        let s = a * (1.0 - a2 * S[0] * (1.0 - a2 * S[1] * (1.0 - a2 * S[2])));
-        let c = 1.0 - a2 * C[0] * (1.0 - a2 * C[1] * (1.0 - a2 * C[2] * (1.0 - a2 * C[3])));
-        (s, c)
-    } else {
-        a.sin_cos()
     }
 }
 
@@ -896,10 +657,13 @@ mod tests {
         };
         // A cloud within a 2 m disc and ±10° of offset: few bins, few particles.
         let mut pf = ParticleFilter::new(s.clone(), [50.0, 50.0], &g).unwrap();
-        let tight = pf.kld_count();
+        let tight = super::super::kld::kld_count(&pf.particles, &pf.s, &mut pf.bins);
         // The whole 100 m × 100 m map: as many as allowed.
         let mut wide = ParticleFilter::start(s, &Start::Anywhere, 0.0, &g).unwrap();
-        assert_eq!(wide.kld_count(), 5000);
+        assert_eq!(
+            super::super::kld::kld_count(&wide.particles, &wide.s, &mut wide.bins),
+            5000
+        );
         assert!((600..2500).contains(&tight), "tight cloud: {tight}");
         // Resampling adopts the count; weights stay normalised.
         pf.resample(1.0);
@@ -947,7 +711,7 @@ mod tests {
     fn series_sin_cos_is_accurate() {
         for k in -200..=200 {
             let a = k as f64 * 0.005;
-            let (s, c) = small_sin_cos(a);
+            let (s, c) = super::super::motion::small_sin_cos(a);
             assert!(
                 (s - a.sin()).abs() < 2e-7 && (c - a.cos()).abs() < 2e-7,
                 "{a}"
