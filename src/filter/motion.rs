@@ -8,7 +8,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::estimate::Moments;
 use super::particle::{Particle, PfSettings};
-use crate::map::grid::Collider;
+use crate::map::collision::Collider;
 
 /// Moves every particle by one step of `length` (m) and `heading` (azimuth, rad); returns
 /// the weighted sums of the new positions relative to `r` (killed particles count 0).
