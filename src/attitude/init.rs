@@ -1,5 +1,5 @@
 //! The initial attitude: accelerometer (up) and magnetometer (north and dip) averaged over
-//! the first `window_s` seconds, then TRIAD ([`super::quat::from_up_and_north`]).
+//! the first `window_s` seconds, then TRIAD (`quat::from_up_and_north`).
 
 use nalgebra::{UnitQuaternion, Vector3};
 

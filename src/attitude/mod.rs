@@ -1,5 +1,5 @@
 //! Attitude: sensor calibration ([`calibration`]), the quaternion EKF ([`ekf`]) and running
-//! it over a recording ([`run`]); [`quat`] has the quaternion algebra as matrices.
+//! it over a recording ([`run`]); `quat` has the quaternion algebra as matrices.
 //!
 //! Convention everywhere: Hamilton quaternions, scalar first, rotating body vectors into
 //! East-North-Up (`v_enu = R(q) v_body`); the body frame is the phone's sensor frame
@@ -11,11 +11,19 @@ pub mod declination;
 pub mod ekf;
 pub mod init;
 pub mod mekf;
-pub mod quat;
+pub(crate) mod quat;
 pub mod run;
 #[cfg(feature = "sdp")]
 pub mod sdp;
 
 pub use calibration::Calibration;
-pub use ekf::{AttitudeEkf, EkfSettings, EkfStats, FieldRef};
-pub use run::{AttitudeTrack, Inputs, estimate, inputs};
+pub use ekf::{AttitudeEkf, AttitudeEkf as QuaternionEkf, EkfSettings, EkfStats, FieldRef};
+/// pdr's default attitude filter: the orientation-deviation (multiplicative) EKF.
+pub use mekf::DeviationEkf;
+pub use run::{AttitudeTrack, Filter as AttitudeFilter, Inputs, estimate, inputs};
+
+/// The rotation that turns an attitude relative to magnetic north into one relative to
+/// true north, for a declination in degrees east: `Rz(−δ)`, applied as `q_true = c ⊙ q`.
+pub fn north_correction(declination_deg: f64) -> nalgebra::UnitQuaternion<f64> {
+    quat::about_up(-declination_deg.to_radians())
+}

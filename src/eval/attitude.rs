@@ -1,7 +1,7 @@
 //! Attitude against a reference orientation (motion capture): at each reference frame the
 //! estimate interpolated by slerp (never extrapolated, never across gaps), then the total
 //! angle error `2 acos |⟨q_est, q_ref⟩|` and the heading error, the twist about Up of
-//! `q_est ⊙ q_ref⁻¹` (see [`crate::attitude::quat::yaw_between`]).
+//! `q_est ⊙ q_ref⁻¹` (see `attitude::quat::yaw_between`).
 
 use nalgebra::UnitQuaternion;
 use serde::Serialize;

@@ -1,6 +1,6 @@
 //! Events along a walk (a door opened, stairs, standing still, a sharp turn): the landmark
 //! measurements of the particle filter. From a log ([`crate::io::events_log`], a CSV written by hand or by a
-//! recording app's button) or from the sensors ([`detect`]): [`still`], [`turn`], [`door`]
+//! recording app's button) or from the sensors ([`mod@detect`]): [`still`], [`turn`], [`door`]
 //! (from a wrist device), [`stairs`] (barometer), with [`align`] for a watch's clock.
 
 pub mod align;

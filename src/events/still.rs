@@ -1,7 +1,7 @@
 //! Standing still: no step and low motion for at least `min_s` (1 s): the phone's
 //! acceleration magnitude varies by less than `max_std` (0.25 m/s²) over 0.5 s. Emits one
 //! event per still period, at its start, once it has lasted `min_s`; streaming, with a
-//! 50 Hz input (see [`super::detect`]).
+//! 50 Hz input (see [`fn@super::detect`]).
 
 use super::Event;
 use crate::signal::moving::MovingStats;

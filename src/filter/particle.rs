@@ -120,18 +120,20 @@ pub enum Start {
     Anywhere,
 }
 
+/// One hypothesis of the walker's state (the filter's own; read the cloud through
+/// [`crate::filter::MapFilter::particles`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Particle {
-    pub x: f64,
-    pub y: f64,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
     /// Heading offset, rad.
-    pub offset: f64,
+    pub(crate) offset: f64,
     /// cos and sin of `offset`, carried along so that a step needs no trigonometric call.
-    pub cos_off: f64,
-    pub sin_off: f64,
+    pub(crate) cos_off: f64,
+    pub(crate) sin_off: f64,
     /// Step-length scale.
-    pub scale: f64,
-    pub w: f64,
+    pub(crate) scale: f64,
+    pub(crate) w: f64,
 }
 
 pub struct ParticleFilter {

@@ -65,14 +65,14 @@ impl From<Smoothing> for String {
 /// One particle at one step: where it was, and which particle of the step before it
 /// descends from.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Node {
+pub(crate) struct Node {
     pub x: f32,
     pub y: f32,
     pub parent: u32,
 }
 
 /// The recorded genealogy.
-pub struct Lineage {
+pub(crate) struct Lineage {
     lag: Option<usize>,
     records: VecDeque<Vec<Node>>,
     /// Step index of `records[0]`.

@@ -15,9 +15,9 @@
 //!   `qw,qx,qy,qz` rotation vector (body to ENU); `p` (or `pressure`) barometer.
 //!   Other columns are ignored (and listed in the notes).
 //! - Units in brackets after the name; without one the SI default is assumed:
-//!   `t` [s] (also ms, us, ns); accelerations [m/s^2] (also g = 9.80665 m/s²);
-//!   gyroscope [rad/s] (also deg/s); magnetometer [uT] (also nT, mT, G);
-//!   pressure [hPa] (also Pa, kPa, mbar).
+//!   `t` \[s\] (also ms, us, ns); accelerations \[m/s^2\] (also g = 9.80665 m/s²);
+//!   gyroscope \[rad/s\] (also deg/s); magnetometer \[uT\] (also nT, mT, G);
+//!   pressure \[hPa\] (also Pa, kPa, mbar).
 //! - An empty group on a row means that sensor has no sample at that time, so sensors at
 //!   different rates can share one file. A half-empty group is an error.
 

@@ -28,8 +28,8 @@ pub mod senslogs;
 pub mod sensorlog;
 pub mod sensorlogger;
 pub mod sle;
-pub mod table;
-pub mod text;
+pub(crate) mod table;
+pub(crate) mod text;
 pub mod trajectory;
 
 pub use find::find_recordings;

@@ -11,7 +11,7 @@
 //! | gyroscope-calibrated.txt | gyroscope | x y z |
 //! | magnetometer.txt | magnetometer_uncalibrated | x y z bias_x bias_y bias_z (µT) |
 //! | magnetometer-calibrated.txt | magnetometer | x y z |
-//! | rotation-vector.txt | rotation_vector | file order qx qy qz qw [h]; stored qw qx qy qz [heading_accuracy] |
+//! | rotation-vector.txt | rotation_vector | file order qx qy qz qw \[h\]; stored qw qx qy qz \[heading_accuracy\] |
 //! | linear-acceleration.txt | linear_acceleration | x y z |
 //! | pressure.txt | pressure | p (hPa) |
 //!

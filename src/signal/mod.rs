@@ -1,7 +1,7 @@
 //! Small signal-processing blocks every stage reuses. Each is streaming (`push` one sample,
 //! bounded state) with a batch helper that loops over the stream.
 //!
-//! - [`resample`]: irregular timestamps (jitter, duplicates, gaps) to a uniform rate;
+//! - [`mod@resample`]: irregular timestamps (jitter, duplicates, gaps) to a uniform rate;
 //! - [`butterworth`]: low-pass design, causal streaming filter, zero-phase offline filter;
 //! - [`gaussian`]: Gaussian FIR smoothing (Salvi et al. 2018 window convention);
 //! - [`moving`]: moving mean and standard deviation over a fixed window.

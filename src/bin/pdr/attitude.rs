@@ -132,7 +132,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let inputs = attitude::inputs(&rec, &calibs)?;
     let track = attitude::estimate(&inputs, &settings)?;
     let north = a.north.declination()?;
-    let corr = attitude::quat::about_up(-north.as_ref().map_or(0.0, |n| n.0).to_radians());
+    let corr = attitude::north_correction(north.as_ref().map_or(0.0, |n| n.0));
     // Provenance goes to stderr: the CSV itself loads with any CSV reader, no options.
     eprintln!(
         "attitude: body to ENU, yaw from {}{}",
