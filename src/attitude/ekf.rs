@@ -27,7 +27,7 @@
 use nalgebra::{Matrix3, Matrix4, Matrix4x3, UnitQuaternion, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-use super::init::Initialiser;
+use super::core::Core;
 use super::quat;
 use crate::error::{Error, Result};
 
@@ -237,51 +237,40 @@ pub struct EkfStats {
 /// and [`AttitudeEkf::mag`]; read [`AttitudeEkf::attitude`] after any of them.
 #[derive(Clone, Debug)]
 pub struct AttitudeEkf {
-    s: EkfSettings,
     q: Vector4<f64>,
     p: Matrix4<f64>,
-    last_gyro: Option<f64>,
-    init: Option<Initialiser>,
-    field: FieldRef,
-    stats: EkfStats,
+    /// Initialisation, clocks, gates and the field reference (shared with the other filter).
+    core: Core,
 }
 
 impl AttitudeEkf {
     pub fn new(settings: EkfSettings) -> Result<Self> {
-        settings.check()?;
+        let core = Core::new(settings.clone())?;
         Ok(AttitudeEkf {
             q: Vector4::new(1.0, 0.0, 0.0, 0.0),
             p: Matrix4::identity() * settings.init_sd.powi(2),
-            last_gyro: None,
-            init: Some(Initialiser::new(settings.init_window_s)),
-            field: FieldRef {
-                magnitude: 0.0,
-                dip: 0.0,
-            },
-            stats: EkfStats::default(),
-            s: settings,
+            core,
         })
     }
 
     /// Starts from a known attitude and field instead of the initial averaging.
     pub fn with_initial(mut self, q: UnitQuaternion<f64>, field: FieldRef) -> Self {
         self.q = quat::from_unit(&q);
-        self.field = field;
-        self.init = None;
+        self.core.start_with(field);
         self
     }
 
     /// The current estimate; `None` until initialised.
     pub fn attitude(&self) -> Option<UnitQuaternion<f64>> {
-        self.init.is_none().then(|| quat::to_unit(&self.q))
+        self.core.initialised().then(|| quat::to_unit(&self.q))
     }
 
     pub fn field(&self) -> FieldRef {
-        self.field
+        self.core.field
     }
 
     pub fn stats(&self) -> EkfStats {
-        self.stats
+        self.core.stats
     }
 
     pub fn covariance(&self) -> &Matrix4<f64> {
@@ -290,17 +279,9 @@ impl AttitudeEkf {
 
     /// A gyroscope sample (rad/s, bias removed): the time update.
     pub fn gyro(&mut self, t: f64, w: [f64; 3]) {
-        let last = self.last_gyro.replace(t);
-        if self.init.is_some() {
+        let Some(dt) = self.core.gyro_dt(t) else {
             return;
-        }
-        let Some(t0) = last else { return };
-        let dt = t - t0;
-        // Gaps over 0.5 s are not integrated: the phone may have turned any way meanwhile.
-        if !(dt > 0.0 && dt < 0.5) {
-            return;
-        }
-        self.stats.gyro_updates += 1;
+        };
         let half = 0.5 * dt;
         let w = Vector3::new(w[0], w[1], w[2]);
         let dq = quat::exp(&(half * w));
@@ -309,7 +290,7 @@ impl AttitudeEkf {
         let g: Matrix4x3<f64> = half * l.fixed_view::<4, 3>(0, 1).into_owned();
         self.q = f * self.q;
         self.p = f * self.p * f.transpose()
-            + g * g.transpose() * (self.s.gyro_noise * self.s.gyro_noise);
+            + g * g.transpose() * (self.core.s.gyro_noise * self.core.s.gyro_noise);
         self.normalise();
     }
 
@@ -319,15 +300,14 @@ impl AttitudeEkf {
         if self.initialising(t, Some(a), None) {
             return;
         }
-        if ((a.norm()) - self.s.gravity).abs() >= self.s.acc_gate {
-            self.stats.acc_gated += 1;
+        if !self.core.acc_passes(&a) {
             return;
         }
-        let up = Vector3::new(0.0, 0.0, self.s.gravity);
+        let up = Vector3::new(0.0, 0.0, self.core.s.gravity);
         let (h, j) = quat::to_body_with_jacobian(&self.q, &up);
-        let r = Matrix3::identity() * self.s.acc_noise.powi(2);
+        let r = Matrix3::identity() * self.core.s.acc_noise.powi(2);
         if self.update(&(a - h), &j, &r, None) {
-            self.stats.acc_updates += 1;
+            self.core.stats.acc_updates += 1;
         }
     }
 
@@ -341,15 +321,16 @@ impl AttitudeEkf {
         if norm <= 0.0 {
             return;
         }
+        let (dt, _) = self.core.mag_sample(t, norm);
         let r_nb = quat::rotation(&self.q);
         let m_n = r_nb * m;
         let dip = (-m_n[2] / norm).clamp(-1.0, 1.0).asin();
-        let f = self.field;
-        let Some(inflate) = self.s.mag_gates(f, norm, dip, None) else {
-            self.stats.mag_gated += 1;
+        let f = self.core.field;
+        let Some(inflate) = self.core.s.mag_gates(f, norm, dip, None) else {
+            self.core.stats.mag_gated += 1;
             return;
         };
-        let (y, reference) = if self.s.heading_only_mag {
+        let (y, reference) = if self.core.s.heading_only_mag {
             // The horizontal direction of the field, seen in the body frame through the
             // current tilt; the reference is magnetic north.
             let horiz = Vector3::new(m_n[0], m_n[1], 0.0);
@@ -361,19 +342,14 @@ impl AttitudeEkf {
             (m / norm, Vector3::new(0.0, f.dip.cos(), -f.dip.sin()))
         };
         let (h, j) = quat::to_body_with_jacobian(&self.q, &reference);
-        let r = Matrix3::identity() * (self.s.mag_noise.powi(2) * inflate);
-        let gate = (self.s.mag_innovation_gate > 0.0).then_some(self.s.mag_innovation_gate);
+        let r = Matrix3::identity() * (self.core.s.mag_noise.powi(2) * inflate);
+        let gate =
+            (self.core.s.mag_innovation_gate > 0.0).then_some(self.core.s.mag_innovation_gate);
         if self.update(&(y - h), &j, &r, gate) {
-            self.stats.mag_updates += 1;
-            let tau = self.s.field_tracking_s;
-            if tau > 0.0 {
-                // ~50 Hz magnetometer: the step of a first-order filter with time constant tau.
-                let k = (0.02 / tau).min(1.0);
-                self.field.magnitude += k * (norm - self.field.magnitude);
-                self.field.dip += k * (dip - self.field.dip);
-            }
+            self.core.stats.mag_updates += 1;
+            self.core.track_field(norm, dip, dt);
         } else {
-            self.stats.mag_rejected += 1;
+            self.core.stats.mag_rejected += 1;
         }
     }
 
@@ -416,15 +392,16 @@ impl AttitudeEkf {
     }
 
     /// Collects the initial averages; `true` while still initialising.
+    /// Feeds the initial averaging; `true` while it lasts (the sample is used up).
     fn initialising(&mut self, t: f64, a: Option<Vector3<f64>>, m: Option<Vector3<f64>>) -> bool {
-        let Some(init) = self.init.as_mut() else {
-            return false;
-        };
-        if let Some((q0, field)) = init.push(t, a, m) {
-            self.q = quat::from_unit(&q0);
-            self.field = field;
-            self.init = None;
+        match self.core.initialising(t, a, m) {
+            None => false,
+            Some(q0) => {
+                if let Some(q0) = q0 {
+                    self.q = quat::from_unit(&q0);
+                }
+                true
+            }
         }
-        true
     }
 }

@@ -22,88 +22,66 @@
 
 use nalgebra::{Matrix3, RowVector3, SMatrix, UnitQuaternion, Vector3, Vector4};
 
+use super::core::Core;
 use super::ekf::{EkfSettings, EkfStats, FieldRef};
-use super::init::Initialiser;
 use super::quat;
 use crate::error::Result;
-use crate::signal::MovingStats;
 
 use crate::math::skew;
 
 #[derive(Clone, Debug)]
 pub struct DeviationEkf {
-    s: EkfSettings,
     q: Vector4<f64>,
     p: Matrix3<f64>,
-    last_gyro: Option<f64>,
-    init: Option<Initialiser>,
-    field: FieldRef,
-    stats: EkfStats,
-    /// |m| over the last second (50 samples at a phone's usual rate).
-    stability: MovingStats,
+    /// Initialisation, clocks, gates and the field reference (shared with the other filter).
+    core: Core,
 }
 
 impl DeviationEkf {
     pub fn new(settings: EkfSettings) -> Result<Self> {
-        settings.check()?;
+        let core = Core::new(settings.clone())?;
         let sd = settings.init_sd;
         Ok(DeviationEkf {
             q: Vector4::new(1.0, 0.0, 0.0, 0.0),
             // The initial heading comes from one field sample average: as uncertain as a
             // disturbed field can make it.
             p: Matrix3::from_diagonal(&Vector3::new(sd * sd, sd * sd, 1.0)),
-            last_gyro: None,
-            init: Some(Initialiser::new(settings.init_window_s)),
-            field: FieldRef {
-                magnitude: 0.0,
-                dip: 0.0,
-            },
-            stats: EkfStats::default(),
-            stability: MovingStats::new(50),
-            s: settings,
+            core,
         })
     }
 
     /// Starts from a known attitude and field instead of the initial averaging.
     pub fn with_initial(mut self, q: UnitQuaternion<f64>, field: FieldRef) -> Self {
         self.q = quat::from_unit(&q);
-        self.field = field;
-        self.init = None;
+        self.core.start_with(field);
         self
     }
 
     pub fn attitude(&self) -> Option<UnitQuaternion<f64>> {
-        self.init.is_none().then(|| quat::to_unit(&self.q))
+        self.core.initialised().then(|| quat::to_unit(&self.q))
     }
 
     pub fn field(&self) -> FieldRef {
-        self.field
+        self.core.field
     }
 
     pub fn stats(&self) -> EkfStats {
-        self.stats
+        self.core.stats
     }
 
     pub fn gyro(&mut self, t: f64, w: [f64; 3]) {
-        let last = self.last_gyro.replace(t);
-        if self.init.is_some() {
+        let Some(dt) = self.core.gyro_dt(t) else {
             return;
-        }
-        let Some(t0) = last else { return };
-        let dt = t - t0;
-        if !(dt > 0.0 && dt < 0.5) {
-            return;
-        }
-        self.stats.gyro_updates += 1;
+        };
         let w = Vector3::new(w[0], w[1], w[2]);
         let dq = quat::exp(&(0.5 * dt * w));
         self.q = quat::right(&dq) * self.q;
         self.q /= self.q.norm();
         // Isotropic gyroscope noise stays isotropic in the earth frame: R Σ Rᵀ = σ² I.
-        let var = (self.s.gyro_noise * dt).powi(2);
+        let var = (self.core.s.gyro_noise * dt).powi(2);
         self.p += Matrix3::identity() * var;
         // The drift that matters is the heading's: the accelerometer bounds the tilt.
-        self.p[(2, 2)] += self.s.drift_noise.powi(2) * dt;
+        self.p[(2, 2)] += self.core.s.drift_noise.powi(2) * dt;
     }
 
     pub fn acc(&mut self, t: f64, a: [f64; 3]) {
@@ -111,17 +89,16 @@ impl DeviationEkf {
         if self.initialising(t, Some(a), None) {
             return;
         }
-        if (a.norm() - self.s.gravity).abs() >= self.s.acc_gate {
-            self.stats.acc_gated += 1;
+        if !self.core.acc_passes(&a) {
             return;
         }
-        let g = Vector3::new(0.0, 0.0, self.s.gravity);
+        let g = Vector3::new(0.0, 0.0, self.core.s.gravity);
         let rt = quat::rotation(&self.q).transpose();
         let h = rt * g;
         let hm = rt * skew(&g);
-        let r = Matrix3::identity() * self.s.acc_noise.powi(2);
+        let r = Matrix3::identity() * self.core.s.acc_noise.powi(2);
         self.update3(&(a - h), &hm, &r);
-        self.stats.acc_updates += 1;
+        self.core.stats.acc_updates += 1;
     }
 
     pub fn mag(&mut self, t: f64, m: [f64; 3]) {
@@ -133,23 +110,22 @@ impl DeviationEkf {
         if norm <= 0.0 {
             return;
         }
-        self.stability.push(norm);
+        let (dt, stability) = self.core.mag_sample(t, norm);
         let r_nb = quat::rotation(&self.q);
         let m_n = r_nb * m;
         let dip = (-m_n[2] / norm).clamp(-1.0, 1.0).asin();
-        let f = self.field;
-        let stability = (self.stability.count() > 1).then(|| self.stability.std());
-        let Some(inflate) = self.s.mag_gates(f, norm, dip, stability) else {
-            self.stats.mag_gated += 1;
+        let f = self.core.field;
+        let Some(inflate) = self.core.s.mag_gates(f, norm, dip, stability) else {
+            self.core.stats.mag_gated += 1;
             return;
         };
-        let var = self.s.mag_noise.powi(2) * inflate;
-        let accepted = if self.s.heading_only_mag {
+        let var = self.core.s.mag_noise.powi(2) * inflate;
+        let accepted = if self.core.s.heading_only_mag {
             if m_n[0].hypot(m_n[1]) < 1e-6 * norm {
                 return;
             }
             let innovation = m_n[0].atan2(m_n[1]);
-            let si = self.s.mag_soft_innovation_deg;
+            let si = self.core.s.mag_soft_innovation_deg;
             let var = if si > 0.0 {
                 var * (1.0 + (innovation.to_degrees() / si).powi(2))
             } else {
@@ -165,22 +141,17 @@ impl DeviationEkf {
             self.gated_update3(&(m / norm - h), &hm, &r)
         };
         if accepted {
-            self.stats.mag_updates += 1;
-            let tau = self.s.field_tracking_s;
-            if tau > 0.0 {
-                let k = (0.02 / tau).min(1.0);
-                self.field.magnitude += k * (norm - self.field.magnitude);
-                self.field.dip += k * (dip - self.field.dip);
-            }
+            self.core.stats.mag_updates += 1;
+            self.core.track_field(norm, dip, dt);
         } else {
-            self.stats.mag_rejected += 1;
+            self.core.stats.mag_rejected += 1;
         }
     }
 
     /// Scalar update of the heading deviation η_z.
     fn update_heading(&mut self, innovation: f64, var: f64) -> bool {
         let s = self.p[(2, 2)] + var;
-        let g = self.s.mag_innovation_gate;
+        let g = self.core.s.mag_innovation_gate;
         if g > 0.0 && innovation * innovation / s > g {
             return false;
         }
@@ -197,7 +168,7 @@ impl DeviationEkf {
         let Some(s_inv) = s.try_inverse() else {
             return false;
         };
-        let g = self.s.mag_innovation_gate;
+        let g = self.core.s.mag_innovation_gate;
         if g > 0.0 && (nu.transpose() * s_inv * nu)[0] > g {
             return false;
         }
@@ -233,16 +204,17 @@ impl DeviationEkf {
         self.q /= self.q.norm();
     }
 
+    /// Feeds the initial averaging; `true` while it lasts (the sample is used up).
     fn initialising(&mut self, t: f64, a: Option<Vector3<f64>>, m: Option<Vector3<f64>>) -> bool {
-        let Some(init) = self.init.as_mut() else {
-            return false;
-        };
-        if let Some((q0, field)) = init.push(t, a, m) {
-            self.q = quat::from_unit(&q0);
-            self.field = field;
-            self.init = None;
+        match self.core.initialising(t, a, m) {
+            None => false,
+            Some(q0) => {
+                if let Some(q0) = q0 {
+                    self.q = quat::from_unit(&q0);
+                }
+                true
+            }
         }
-        true
     }
 }
 

@@ -7,6 +7,7 @@
 //! a declination is applied.
 
 pub mod calibration;
+mod core;
 pub mod declination;
 pub mod ekf;
 pub mod init;

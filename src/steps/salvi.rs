@@ -18,26 +18,36 @@ use crate::signal::{MovingStats, gaussian_kernel};
 /// Running statistics of the scores: cumulative (Salvi) or over a moving window.
 #[derive(Clone, Debug)]
 enum ScoreStats {
-    Cumulative { n: u64, mean: f64, m2: f64 },
-    Window(MovingStats),
+    /// Since the start; trusted after `warm` scores.
+    Cumulative {
+        n: u64,
+        mean: f64,
+        m2: f64,
+        warm: u64,
+    },
+    /// Over a window; trusted after `warm` scores.
+    Window(MovingStats, usize),
 }
+
+/// Salvi waits for 15 scores (0.15 s at 100 Hz) before trusting the cumulative statistics.
+const CUMULATIVE_WARM_S: f64 = 0.15;
+/// While a window fills, its statistics so far count after 0.5 s: waiting for a full window
+/// would miss the first steps of every walk.
+const WINDOW_WARM_S: f64 = 0.5;
 
 impl ScoreStats {
     fn push(&mut self, x: f64) -> Option<(f64, f64)> {
         match self {
-            ScoreStats::Cumulative { n, mean, m2 } => {
+            ScoreStats::Cumulative { n, mean, m2, warm } => {
                 *n += 1;
                 let d = x - *mean;
                 *mean += d / *n as f64;
                 *m2 += d * (x - *mean);
-                // Salvi waits for 15 scores before trusting the statistics.
-                (*n > 15).then(|| (*mean, (*m2 / *n as f64).sqrt()))
+                (*n > *warm).then(|| (*mean, (*m2 / *n as f64).sqrt()))
             }
-            // While the window fills, its statistics so far (after 0.5 s at 100 Hz); waiting
-            // for a full window would miss the first steps of every walk.
-            ScoreStats::Window(m) => {
+            ScoreStats::Window(m, warm) => {
                 m.push(x);
-                (m.count() >= 50).then(|| (m.mean(), m.std()))
+                (m.count() >= *warm).then(|| (m.mean(), m.std()))
             }
         }
     }
@@ -64,10 +74,12 @@ impl Salvi {
                 n: 0,
                 mean: 0.0,
                 m2: 0.0,
+                warm: (CUMULATIVE_WARM_S * s.rate_hz).round() as u64,
             },
-            Some(w) => {
-                ScoreStats::Window(MovingStats::new((w * s.rate_hz).round().max(16.0) as usize))
-            }
+            Some(w) => ScoreStats::Window(
+                MovingStats::new((w * s.rate_hz).round().max(16.0) as usize),
+                (WINDOW_WARM_S * s.rate_hz).round() as usize,
+            ),
         };
         let score_len = s.score_len | 1;
         Salvi {

@@ -1,0 +1,200 @@
+//! What both attitude filters ([`super::ekf`], [`super::mekf`]) share: the initial
+//! averaging, the gyroscope's time step, the accelerometer gate, the field reference they
+//! track, and the magnetometer statistics, all on the samples' own clocks (no assumed
+//! rate).
+
+use std::collections::VecDeque;
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::ekf::{EkfSettings, EkfStats, FieldRef};
+use super::init::Initialiser;
+use crate::error::Result;
+
+/// Gyroscope gaps this long or longer are not integrated: the phone may have turned any
+/// way meanwhile.
+const MAX_GYRO_DT_S: f64 = 0.5;
+
+/// The magnetometer's field-stability window, s (a quasi-static field test, Michel et al.
+/// 2018).
+const STABILITY_S: f64 = 1.0;
+
+#[derive(Clone, Debug)]
+pub(crate) struct Core {
+    pub(crate) s: EkfSettings,
+    pub(crate) field: FieldRef,
+    pub(crate) stats: EkfStats,
+    init: Option<Initialiser>,
+    last_gyro: Option<f64>,
+    last_mag: Option<f64>,
+    /// |m| of the last [`STABILITY_S`] of samples.
+    recent_norms: VecDeque<f64>,
+    /// The first magnetometer intervals, until the window's sample count is known.
+    first_dts: Vec<f64>,
+    /// Samples in [`STABILITY_S`] at the magnetometer's measured rate.
+    window: Option<usize>,
+}
+
+impl Core {
+    pub(crate) fn new(settings: EkfSettings) -> Result<Core> {
+        settings.check()?;
+        Ok(Core {
+            init: Some(Initialiser::new(settings.init_window_s)),
+            s: settings,
+            field: FieldRef {
+                magnitude: 0.0,
+                dip: 0.0,
+            },
+            stats: EkfStats::default(),
+            last_gyro: None,
+            last_mag: None,
+            recent_norms: VecDeque::new(),
+            first_dts: Vec::new(),
+            window: None,
+        })
+    }
+
+    /// Skips the initial averaging: the filter starts from a known field.
+    pub(crate) fn start_with(&mut self, field: FieldRef) {
+        self.field = field;
+        self.init = None;
+    }
+
+    pub(crate) fn initialised(&self) -> bool {
+        self.init.is_none()
+    }
+
+    /// While initialising, feeds the averaging and returns `Some(None)`, or
+    /// `Some(Some(q0))` with the initial attitude at its end (the field reference is then
+    /// set); `None` once initialised.
+    pub(crate) fn initialising(
+        &mut self,
+        t: f64,
+        a: Option<Vector3<f64>>,
+        m: Option<Vector3<f64>>,
+    ) -> Option<Option<UnitQuaternion<f64>>> {
+        let init = self.init.as_mut()?;
+        Some(init.push(t, a, m).map(|(q0, field)| {
+            self.field = field;
+            self.init = None;
+            q0
+        }))
+    }
+
+    /// The time step of a gyroscope sample at `t` since the previous one; `None` while
+    /// initialising, for the first sample, and across a repeated time or a gap (which is
+    /// not integrated). Counts the time updates.
+    pub(crate) fn gyro_dt(&mut self, t: f64) -> Option<f64> {
+        let last = self.last_gyro.replace(t);
+        if self.init.is_some() {
+            return None;
+        }
+        let dt = t - last?;
+        (dt > 0.0 && dt < MAX_GYRO_DT_S).then(|| {
+            self.stats.gyro_updates += 1;
+            dt
+        })
+    }
+
+    /// The accelerometer gate: `true` when `|a|` is within `acc_gate` of gravity (the phone
+    /// is not accelerating much), else counts the sample as gated.
+    pub(crate) fn acc_passes(&mut self, a: &Vector3<f64>) -> bool {
+        let ok = (a.norm() - self.s.gravity).abs() < self.s.acc_gate;
+        if !ok {
+            self.stats.acc_gated += 1;
+        }
+        ok
+    }
+
+    /// A magnetometer sample's bookkeeping: its time step since the previous sample (for
+    /// the field tracking; 0 for the first and across gaps over a second) and the
+    /// standard deviation of |m| over the last second of samples (`None` below two).
+    pub(crate) fn mag_sample(&mut self, t: f64, norm: f64) -> (f64, Option<f64>) {
+        let dt = match self.last_mag.replace(t) {
+            Some(l) if t > l && t - l <= 1.0 => t - l,
+            _ => 0.0,
+        };
+        // The window holds a second of samples at the measured rate (the median of the
+        // first intervals): a count, not a time span, so that timestamp jitter does not
+        // change its size from sample to sample.
+        if self.window.is_none() && dt > 0.0 {
+            self.first_dts.push(dt);
+            if self.first_dts.len() >= 10 {
+                let med = crate::math::median(&mut self.first_dts).unwrap_or(0.02);
+                self.window = Some(((STABILITY_S / med).round() as usize).clamp(2, 1000));
+            }
+        }
+        self.recent_norms.push_back(norm);
+        while self.window.is_some_and(|w| self.recent_norms.len() > w) {
+            self.recent_norms.pop_front();
+        }
+        let n = self.recent_norms.len();
+        let sd = (n > 1).then(|| {
+            let mean = self.recent_norms.iter().sum::<f64>() / n as f64;
+            let var = self
+                .recent_norms
+                .iter()
+                .map(|v| (v - mean).powi(2))
+                .sum::<f64>()
+                / n as f64;
+            var.sqrt()
+        });
+        (dt, sd)
+    }
+
+    /// After an accepted magnetometer update: the field reference follows the measured
+    /// magnitude and dip with time constant `field_tracking_s` (a first-order low pass,
+    /// step `dt / τ`), so that a slowly changing building field does not gate everything.
+    pub(crate) fn track_field(&mut self, norm: f64, dip: f64, dt: f64) {
+        let tau = self.s.field_tracking_s;
+        if tau > 0.0 {
+            let k = (dt / tau).min(1.0);
+            self.field.magnitude += k * (norm - self.field.magnitude);
+            self.field.dip += k * (dip - self.field.dip);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_and_windows_follow_the_clock_not_a_rate() {
+        let mut c = Core::new(EkfSettings::default()).unwrap();
+        c.start_with(FieldRef {
+            magnitude: 40.0,
+            dip: 1.0,
+        });
+        assert_eq!(c.gyro_dt(0.0), None);
+        assert!((c.gyro_dt(0.01).unwrap() - 0.01).abs() < 1e-12);
+        assert_eq!(c.gyro_dt(0.9), None, "a gap is not integrated");
+        // 100 Hz and 25 Hz magnetometers: the same one-second window.
+        for (rate, n) in [(100.0, 100), (25.0, 25)] {
+            let mut c = Core::new(EkfSettings::default()).unwrap();
+            let mut last = None;
+            for i in 0..400 {
+                let t = i as f64 / rate;
+                let (dt, sd) = c.mag_sample(t, 40.0 + (i % 2) as f64);
+                if i > 0 {
+                    assert!((dt - 1.0 / rate).abs() < 1e-9);
+                }
+                last = sd;
+            }
+            assert_eq!(c.recent_norms.len(), n, "{rate} Hz");
+            assert!((last.unwrap() - 0.5).abs() < 0.01);
+        }
+        // Field tracking: one time constant of samples moves the reference by about 63 %.
+        let mut c = Core::new(EkfSettings::default()).unwrap();
+        c.start_with(FieldRef {
+            magnitude: 40.0,
+            dip: 1.0,
+        });
+        let tau = c.s.field_tracking_s;
+        let n = 2000;
+        for _ in 0..n {
+            c.track_field(50.0, 1.0, tau / n as f64);
+        }
+        assert!((c.field.magnitude - (50.0 - 10.0 * (-1f64).exp())).abs() < 0.01);
+    }
+}
