@@ -125,9 +125,42 @@ pub struct Simulation {
     pub map_name: String,
 }
 
+impl SimSettings {
+    /// Every value within its bounds (a walk of 10^9 minutes or a 1 MHz phone would
+    /// exhaust the memory; a negative spread is a typo).
+    pub fn check(&self) -> Result<()> {
+        let range = |key: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::Settings(format!(
+                    "simulator setting {key} must lie between {lo} and {hi}; got {v}"
+                )))
+            }
+        };
+        range("minutes", self.minutes, 1e-3, 600.0)?;
+        range("phone_hz", self.phone_hz, 10.0, 1000.0)?;
+        range("watch_hz", self.watch_hz, 10.0, 1000.0)?;
+        range("cadence_hz", self.cadence_hz, 0.5, 4.0)?;
+        range("cadence_sd", self.cadence_sd, 0.0, 0.5)?;
+        range("step_m", self.step_m, 0.1, 2.0)?;
+        range("step_sd", self.step_sd, 0.0, 0.5)?;
+        crate::config::check_height(self.height_m)?;
+        range("still_in_room", self.still_in_room, 0.0, 1.0)?;
+        range("still_in_corridor", self.still_in_corridor, 0.0, 1.0)?;
+        for (key, [a, b]) in [("still_s", self.still_s), ("door_s", self.door_s)] {
+            range(key, a, 0.0, 600.0)?;
+            range(key, b, a, 600.0)?;
+        }
+        range("watch_offset_s", self.watch_offset_s, -86400.0, 86400.0)?;
+        range("mag_disturbance_ut", self.mag_disturbance_ut, 0.0, 1000.0)
+    }
+}
+
 /// Simulates a walk on `map`: along `route` (map points) when given, else a random walk
 /// through its doors.
 pub fn simulate(map: &FloorMap, route: Option<&[[f64; 2]]>, s: &SimSettings) -> Result<Simulation> {
+    s.check()?;
     let mut rng = SmallRng::seed_from_u64(s.seed);
     let legs = match route {
         Some(r) => fixed_route(map, r)?,
@@ -674,6 +707,38 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn settings_out_of_bounds_are_refused() {
+        assert!(SimSettings::default().check().is_ok());
+        for bad in [
+            SimSettings {
+                minutes: 1e9,
+                ..Default::default()
+            },
+            SimSettings {
+                phone_hz: 1e6,
+                ..Default::default()
+            },
+            SimSettings {
+                step_sd: -0.1,
+                ..Default::default()
+            },
+            SimSettings {
+                still_s: [5.0, 2.0],
+                ..Default::default()
+            },
+            SimSettings {
+                height_m: 175.0,
+                ..Default::default()
+            },
+        ] {
+            let e = simulate(&floor::bundled(), None, &bad)
+                .err()
+                .expect("refused");
+            assert!(matches!(e, Error::Settings(_)), "{e}");
+        }
+    }
 
     #[test]
     fn a_short_walk_through_doors() {

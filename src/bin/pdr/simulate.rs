@@ -69,12 +69,7 @@ fn go(a: Args) -> pdr::Result<()> {
     if let Some(seed) = a.seed {
         s.seed = seed;
     }
-    if !(s.minutes > 0.0 && s.minutes <= 600.0) {
-        return Err(pdr::Error::Settings(format!(
-            "a simulated walk lasts more than 0 and at most 600 minutes, got {}",
-            s.minutes
-        )));
-    }
+    s.check()?;
     let sim = pdr::sim::simulate(&map, route.as_deref(), &s)?;
     sim.write(&a.output)?;
     pdr::map::save(&map, &a.output, "map")?;
