@@ -29,6 +29,19 @@ use crate::io::sle::G;
 use crate::io::text::{self, parse_f64, push_checked};
 use crate::recording::{Device, Recording, SensorKind, Stream};
 
+/// A header whose first column is `t` (or `t[unit]`, `time`, `time[unit]`).
+pub fn sniff(head: &[u8]) -> bool {
+    super::registry::first_line(head).is_some_and(|s| {
+        let first = s
+            .split([',', ';', '\t'])
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_lowercase();
+        first == "t" || first == "time" || first.starts_with("t[") || first.starts_with("time[")
+    })
+}
+
 pub fn read(path: &Path) -> Result<Recording> {
     let data = text::load(path)?;
     parse(path, &data)

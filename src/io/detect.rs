@@ -15,30 +15,20 @@
 
 use std::path::Path;
 
+use super::registry::READERS;
 use crate::error::{Error, Result};
 use crate::io::{Format, senslogs, text};
 
+/// The size of a file's head that sniffing decodes.
+pub const SNIFF_BYTES: usize = 64 * 1024;
+
 pub fn detect(path: &Path) -> Result<Format> {
     if path.is_dir() {
-        if text::find_in(path, "accelerometer.csv").is_some()
-            || text::find_in(path, "stepcounter.csv").is_some()
+        if let Some(r) = READERS
+            .iter()
+            .find(|r| r.sniff_dir.is_some_and(|f| f(path)))
         {
-            return Ok(Format::Oxford);
-        }
-        if senslogs::looks_like(path) {
-            return Ok(Format::Senslogs);
-        }
-        if super::folder::looks_like(path) {
-            return Ok(Format::Folder);
-        }
-        if !super::sensorlog::files_in(path).is_empty() {
-            return Ok(Format::Sensorlog);
-        }
-        if !super::phyphox::files_in(path).is_empty() {
-            return Ok(Format::Phyphox);
-        }
-        if super::sensorlogger::looks_like(path) {
-            return Ok(Format::Sensorlogger);
+            return Ok(r.format);
         }
         return Err(Error::invalid(
             path,
@@ -81,58 +71,25 @@ pub fn detect(path: &Path) -> Result<Format> {
             "a zip, but not a Sensor Logger export (no Accelerometer.csv or TotalAcceleration.csv with seconds_elapsed)",
         ));
     }
-    let data = text::load(path)?;
-    detect_bytes(path, &data)
+    // Only the head is decoded: a large gzip file is decompressed once, by its reader.
+    let head = text::head(path, SNIFF_BYTES)?;
+    detect_bytes(path, &head)
 }
 
-/// Sniffs decompressed file content.
+/// Sniffs decompressed file content (its first [`SNIFF_BYTES`] count).
 pub fn detect_bytes(path: &Path, data: &[u8]) -> Result<Format> {
-    let head = &data[..data.len().min(64 * 1024)];
-    let trimmed = head.trim_ascii_start();
-    if trimmed.first() == Some(&b'{') {
-        if memchr::memmem::find(head, b"\"linear_acceleration\"").is_some()
-            || memchr::memmem::find(head, b"\"sampling_frequency\"").is_some()
-        {
-            return Ok(Format::Sle);
-        }
+    let head = &data[..data.len().min(SNIFF_BYTES)];
+    if let Some(r) = READERS
+        .iter()
+        .find(|r| r.sniff_head.is_some_and(|f| f(head)))
+    {
+        return Ok(r.format);
+    }
+    if head.trim_ascii_start().first() == Some(&b'{') {
         return Err(Error::invalid(
             path,
             "a JSON file, but not an SLE walk (no \"linear_acceleration\" key)",
         ));
-    }
-    if memchr::memmem::find(head, b"\tTYPE_").is_some()
-        || memchr::memmem::find(head, b"startTime:").is_some()
-    {
-        return Ok(Format::Ilc);
-    }
-    for (_, line) in text::lines(head) {
-        let s = String::from_utf8_lossy(line);
-        let s = s.trim();
-        if s.is_empty() || s.starts_with('#') {
-            continue;
-        }
-        if super::sensorlog::is_header(s) {
-            return Ok(Format::Sensorlog);
-        }
-        if super::phyphox::is_header(s) {
-            return Ok(Format::Phyphox);
-        }
-        let first = s
-            .split([',', ';', '\t'])
-            .next()
-            .unwrap_or("")
-            .trim()
-            .to_lowercase();
-        if first == "t" || first == "time" || first.starts_with("t[") || first.starts_with("time[")
-        {
-            return Ok(Format::Csv);
-        }
-        let fields: Vec<&str> = s.split(',').collect();
-        let numeric = fields.iter().all(|f| f.trim().parse::<f64>().is_ok());
-        if fields.len() == 7 && (numeric || first.starts_with("t_ns")) {
-            return Ok(Format::Oxford);
-        }
-        break;
     }
     Err(Error::invalid(
         path,

@@ -18,6 +18,12 @@ use crate::io::Format;
 use crate::io::text::{self, parse_f64, parse_i64, push_checked};
 use crate::recording::{Device, Recording, SensorKind, Stream, Waypoint};
 
+/// Lines `<unix ms>\tTYPE_...`, or a `startTime:` header.
+pub fn sniff(head: &[u8]) -> bool {
+    memchr::memmem::find(head, b"\tTYPE_").is_some()
+        || memchr::memmem::find(head, b"startTime:").is_some()
+}
+
 pub fn read(path: &Path) -> Result<Recording> {
     let data = text::load(path)?;
     parse(path, &data)

@@ -24,6 +24,7 @@ pub mod folder;
 pub mod ilc;
 pub mod oxford;
 pub mod phyphox;
+pub mod registry;
 pub mod senslogs;
 pub mod sensorlog;
 pub mod sensorlogger;
@@ -53,17 +54,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Some(f) => f,
         None => detect::detect(path)?,
     };
-    match format {
-        Format::Oxford => oxford::read(path),
-        Format::Sle => sle::read(path),
-        Format::Senslogs => senslogs::read(path),
-        Format::Ilc => ilc::read(path),
-        Format::Csv => csv::read(path),
-        Format::Folder => folder::read(path),
-        Format::Sensorlog => sensorlog::read(path),
-        Format::Phyphox => phyphox::read(path),
-        Format::Sensorlogger => sensorlogger::read(path),
-    }
+    (registry::reader(format).read)(path)
 }
 
 /// Reads a single-file recording already in memory (e.g. a bundled sample). `name` is used
@@ -74,26 +65,9 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
         Some(f) => f,
         None => detect::detect_bytes(name, &data)?,
     };
-    match format {
-        Format::Oxford => oxford::parse_single(name, &data),
-        Format::Sle => sle::parse(name, &data),
-        Format::Ilc => ilc::parse(name, &data),
-        Format::Csv => csv::parse(name, &data),
-        Format::Sensorlog => {
-            let (d, notes) = sensorlog::parse(name, &data, "phone")?;
-            let mut rec = Recording::new(name, Format::Sensorlog);
-            rec.devices.push(d);
-            rec.notes = notes;
-            Ok(rec)
-        }
-        Format::Phyphox => {
-            let mut rec = Recording::new(name, Format::Phyphox);
-            let mut dev = crate::recording::Device::new("phone");
-            dev.streams = phyphox::parse(name, &data, &mut rec.notes)?;
-            rec.devices.push(dev);
-            Ok(rec)
-        }
-        Format::Senslogs | Format::Folder | Format::Sensorlogger => Err(Error::invalid(
+    match registry::reader(format).parse {
+        Some(parse) => parse(name, &data),
+        None => Err(Error::invalid(
             name,
             "this format is a folder; read it from disk",
         )),

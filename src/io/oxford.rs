@@ -18,6 +18,21 @@ use crate::io::Format;
 use crate::io::text::{self, parse_f64, parse_i64, push_checked};
 use crate::recording::{Device, Recording, SensorKind, Stream};
 
+/// A folder with `accelerometer.csv` or `stepcounter.csv`.
+pub fn looks_like(dir: &Path) -> bool {
+    super::text::find_in(dir, "accelerometer.csv").is_some()
+        || super::text::find_in(dir, "stepcounter.csv").is_some()
+}
+
+/// The single-file layout: seven comma-separated numbers (or a `t_ns,...` header).
+pub fn sniff(head: &[u8]) -> bool {
+    super::registry::first_line(head).is_some_and(|s| {
+        let fields: Vec<&str> = s.split(',').collect();
+        let numeric = fields.iter().all(|f| f.trim().parse::<f64>().is_ok());
+        fields.len() == 7 && (numeric || fields[0].trim().to_lowercase().starts_with("t_ns"))
+    })
+}
+
 pub fn read(path: &Path) -> Result<Recording> {
     if path.is_dir() {
         read_folder(path)

@@ -44,6 +44,13 @@ struct Walk {
     orientation: Axes,
 }
 
+/// A JSON object with `linear_acceleration` (or `sampling_frequency`).
+pub fn sniff(head: &[u8]) -> bool {
+    head.trim_ascii_start().first() == Some(&b'{')
+        && (memchr::memmem::find(head, b"\"linear_acceleration\"").is_some()
+            || memchr::memmem::find(head, b"\"sampling_frequency\"").is_some())
+}
+
 pub fn read(path: &Path) -> Result<Recording> {
     let data = text::load(path)?;
     parse(path, &data)

@@ -17,6 +17,40 @@ pub fn load(path: &Path) -> Result<Vec<u8>> {
     decode(path, raw)
 }
 
+/// At most the first `n` bytes of a file's content, decompressed when it is gzip (only
+/// that much is decompressed): what format sniffing looks at. A file that is empty, or
+/// gzip that is corrupt within them, is an error as for [`load`].
+pub fn head(path: &Path, n: usize) -> Result<Vec<u8>> {
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut magic = [0u8; 2];
+    let got = f.read(&mut magic).map_err(|e| Error::io(path, e))?;
+    let mut raw = magic[..got].to_vec();
+    if got == 2 && magic == [0x1f, 0x8b] {
+        let rest = std::io::Read::chain(&magic[..], f);
+        let mut out = Vec::with_capacity(n);
+        let mut dec = flate2::read::MultiGzDecoder::new(rest).take(n as u64);
+        if let Err(e) = dec.read_to_end(&mut out) {
+            return Err(Error::parse(
+                path,
+                memchr::memchr_iter(b'\n', &out).count() + 1,
+                format!("the gzip data is truncated or corrupt ({e}); the text stops here"),
+            ));
+        }
+        if out.is_empty() {
+            return Err(Error::parse(
+                path,
+                1,
+                "expected data, found an empty file (gzip of 0 bytes)",
+            ));
+        }
+        return Ok(strip_bom(out));
+    }
+    f.take(n.saturating_sub(got) as u64)
+        .read_to_end(&mut raw)
+        .map_err(|e| Error::io(path, e))?;
+    decode(path, raw)
+}
+
 /// The UTF-8 byte-order mark some editors (and Excel) put at the start of a text file.
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
