@@ -121,3 +121,23 @@ fn parse_phyphox(path: &Path, data: &[u8]) -> Result<Recording> {
     rec.devices.push(dev);
     Ok(rec)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_reader_per_format_and_heads_are_partial() {
+        for f in Format::ALL {
+            assert_eq!(READERS.iter().filter(|r| r.format == f).count(), 1, "{f}");
+            assert!(reader(f).sniff_dir.is_some() || reader(f).sniff_head.is_some());
+        }
+        let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/ilc/site1/F4/path_data_files/5ddb656fc5b77e0006b1792e.txt.gz");
+        let all = super::super::text::load(&p).unwrap();
+        let head = super::super::text::head(&p, 64 * 1024).unwrap();
+        assert!(all.len() > head.len() && head.len() == 64 * 1024);
+        assert_eq!(&all[..head.len()], &head[..]);
+        assert_eq!(super::super::detect::detect(&p).unwrap(), Format::Ilc);
+    }
+}
