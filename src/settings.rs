@@ -204,8 +204,31 @@ impl Settings {
             -180.0,
             180.0,
         )?;
-        if let Some(o) = self.events.watch_offset_s {
+        let e = &self.events;
+        if let Some(o) = e.watch_offset_s {
             range("events.watch_offset_s", o, -86400.0, 86400.0)?;
+        }
+        for (k, v, lo, hi) in [
+            ("events.still_max_std", e.still_max_std, 0.0, 10.0),
+            ("events.still_min_s", e.still_min_s, 0.1, 60.0),
+            (
+                "events.door_min_angle_deg",
+                e.door_min_angle_deg,
+                1.0,
+                1080.0,
+            ),
+            (
+                "events.door_min_peak_rad_s",
+                e.door_min_peak_rad_s,
+                0.0,
+                50.0,
+            ),
+            ("events.turn_min_deg", e.turn_min_deg, 1.0, 360.0),
+            ("events.turn_within_s", e.turn_within_s, 0.1, 60.0),
+            ("events.stairs_min_hpa", e.stairs_min_hpa, 0.01, 100.0),
+            ("events.stairs_within_s", e.stairs_within_s, 0.5, 600.0),
+        ] {
+            range(k, v, lo, hi)?;
         }
         Ok(())
     }

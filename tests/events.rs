@@ -118,3 +118,30 @@ fn no_false_doors_on_the_fixture_walks() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stderr.contains("no watch"), "{}", r.stderr);
 }
+
+/// The detectors' thresholds are settings: a looser turn finds more turns.
+#[test]
+fn detector_thresholds_are_settings() {
+    let rec = pdr::io::read(
+        &common::fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz"),
+        None,
+    )
+    .unwrap();
+    let sh = pdr::pipeline::steps_and_headings(&rec, &Default::default()).unwrap();
+    let turns = |s: &pdr::settings::EventSettings| {
+        pdr::events::detect(&rec, &sh.steps, s)
+            .unwrap()
+            .events
+            .iter()
+            .filter(|e| e.kind.starts_with("turn"))
+            .count()
+    };
+    let mut s = pdr::settings::EventSettings::default();
+    let normal = turns(&s);
+    s.turn_min_deg = 20.0;
+    s.turn_within_s = 4.0;
+    let loose = turns(&s);
+    assert!(loose > normal, "{normal} turns, {loose} at 20° within 4 s");
+    let bad = pdr::Settings::from_toml_str("[events]\nturn_min_deg = 0\n", "default");
+    assert!(bad.unwrap_err().to_string().contains("events.turn_min_deg"));
+}

@@ -60,7 +60,7 @@ pub fn score_recording(
     tolerance_s: f64,
 ) -> Result<EventRow> {
     let sh = crate::pipeline::steps_and_headings(rec, &Default::default())?;
-    let d = crate::events::detect(rec, &sh.steps, settings.clock(), settings.wrist)?;
+    let d = crate::events::detect(rec, &sh.steps, settings)?;
     let truth = rec.truth.events.clone().unwrap_or_default();
     let kinds: BTreeSet<&str> = truth
         .iter()

@@ -4,7 +4,9 @@
 
 use serde::Serialize;
 
-use super::{DoorDetector, Event, StairsDetector, StillDetector, TurnDetector, align};
+use super::{
+    DoorDetector, Event, EventSettings, StairsDetector, StillDetector, TurnDetector, align,
+};
 use crate::error::Result;
 use crate::recording::{Recording, SensorKind};
 use crate::signal::resample::Resampler;
@@ -38,12 +40,10 @@ pub struct Detected {
     pub notes: Vec<String>,
 }
 
-pub fn detect(
-    rec: &Recording,
-    steps: &[Step],
-    clock: WatchClock,
-    wrist: Wrist,
-) -> Result<Detected> {
+/// Every detector over `rec` (whose steps, with headings, are `steps`), with the clock,
+/// wrist and thresholds of `settings`.
+pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Result<Detected> {
+    let (clock, wrist) = (settings.clock(), settings.wrist);
     let mut notes = Vec::new();
     let mut events = Vec::new();
     let phone = rec
@@ -53,6 +53,8 @@ pub fn detect(
     let acc = rec.require(SensorKind::Accelerometer)?;
     // Turns from the step headings.
     let mut turns = TurnDetector::default();
+    turns.min_deg = settings.turn_min_deg;
+    turns.within_s = settings.turn_within_s;
     for s in steps {
         if let Some(h) = s.heading {
             events.extend(turns.push(s.t, h));
@@ -100,8 +102,11 @@ pub fn detect(
         }
     };
     // Still periods and doors, over the phone's acceleration at 50 Hz.
-    let mut still = StillDetector::new(50.0);
+    let mut still =
+        StillDetector::new(50.0).with_thresholds(settings.still_max_std, settings.still_min_s);
     let mut door = DoorDetector::default();
+    door.min_angle_deg = settings.door_min_angle_deg;
+    door.min_peak = settings.door_min_peak_rad_s;
     let mut rs = Resampler::<3>::new(50.0);
     let mut grid = Vec::new();
     for (t, v) in acc.rows() {
@@ -158,6 +163,8 @@ pub fn detect(
         Some(p) if p.len() > 10 => {
             let rate = (p.len() - 1) as f64 / (p.t[p.len() - 1] - p.t[0]).max(1e-3);
             let mut st = StairsDetector::new(rate);
+            st.min_hpa = settings.stairs_min_hpa;
+            st.within_s = settings.stairs_within_s;
             for (t, v) in p.rows() {
                 events.extend(st.push(t, v[0]));
             }

@@ -67,7 +67,7 @@ impl EventSource {
                     )
                 })?
                 .to_vec()),
-            EventSource::Detect => Ok(detect(rec, steps, settings.clock(), settings.wrist)?.events),
+            EventSource::Detect => Ok(detect(rec, steps, settings)?.events),
         }
     }
 }
@@ -81,6 +81,23 @@ pub struct EventSettings {
     pub watch_offset_s: Option<f64>,
     /// Whose gyroscope is the hand that opens doors: `watch` or `phone`.
     pub wrist: Wrist,
+    /// Still: no step and the acceleration magnitude's std over 0.5 s below this, m/s².
+    pub still_max_std: f64,
+    /// Still: for at least this long, s.
+    pub still_min_s: f64,
+    /// Door: the wrist turns through at least this angle beyond the body's turning, degrees.
+    pub door_min_angle_deg: f64,
+    /// Door: with a peak wrist rate of at least this, rad/s.
+    pub door_min_peak_rad_s: f64,
+    /// Turn: the walking heading changes by at least this angle, degrees ...
+    pub turn_min_deg: f64,
+    /// ... within this long, s.
+    pub turn_within_s: f64,
+    /// Stairs: the (2 s smoothed) pressure changes by at least this, hPa (≈ 0.12 hPa per
+    /// metre) ...
+    pub stairs_min_hpa: f64,
+    /// ... within this long, s.
+    pub stairs_within_s: f64,
 }
 
 impl Default for EventSettings {
@@ -88,6 +105,14 @@ impl Default for EventSettings {
         EventSettings {
             watch_offset_s: None,
             wrist: Wrist::Watch,
+            still_max_std: 0.25,
+            still_min_s: 1.0,
+            door_min_angle_deg: 120.0,
+            door_min_peak_rad_s: 1.5,
+            turn_min_deg: 60.0,
+            turn_within_s: 2.0,
+            stairs_min_hpa: 0.25,
+            stairs_within_s: 8.0,
         }
     }
 }

@@ -34,6 +34,13 @@ impl StillDetector {
         }
     }
 
+    /// The thresholds: acceleration-magnitude std below `max_std` (m/s²) for `min_s`.
+    pub fn with_thresholds(mut self, max_std: f64, min_s: f64) -> Self {
+        self.max_std = max_std;
+        self.min_s = min_s;
+        self
+    }
+
     /// A still period (of at least `min_s`) that has just ended, once.
     pub fn take_closed(&mut self) -> Option<(f64, f64)> {
         self.closed.take()

@@ -50,7 +50,7 @@ pub fn detect(rec: &pdr::Recording, o: &DetectOpts) -> pdr::Result<pdr::events::
     let mut s = EventSettings::default();
     o.apply(&mut s)?;
     let sh = pipeline::steps_and_headings(rec, &Options::default())?;
-    pdr::events::detect(rec, &sh.steps, s.clock(), s.wrist)
+    pdr::events::detect(rec, &sh.steps, &s)
 }
 
 #[derive(clap::Args)]
