@@ -5,7 +5,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Vector3, Vector4};
 
 use super::ekf::{EkfSettings, EkfStats, FieldRef};
 use super::init::Initialiser;
@@ -64,21 +64,25 @@ impl Core {
         self.init.is_none()
     }
 
-    /// While initialising, feeds the averaging and returns `Some(None)`, or
-    /// `Some(Some(q0))` with the initial attitude at its end (the field reference is then
-    /// set); `None` once initialised.
+    /// While initialising, feeds the averaging and returns `true` (the sample is used up);
+    /// at its end sets the field reference and `q` (the state quaternion, scalar first) to
+    /// the initial attitude. `false` once initialised.
     pub(crate) fn initialising(
         &mut self,
         t: f64,
         a: Option<Vector3<f64>>,
         m: Option<Vector3<f64>>,
-    ) -> Option<Option<UnitQuaternion<f64>>> {
-        let init = self.init.as_mut()?;
-        Some(init.push(t, a, m).map(|(q0, field)| {
+        q: &mut Vector4<f64>,
+    ) -> bool {
+        let Some(init) = self.init.as_mut() else {
+            return false;
+        };
+        if let Some((q0, field)) = init.push(t, a, m) {
+            *q = super::quat::from_unit(&q0);
             self.field = field;
             self.init = None;
-            q0
-        }))
+        }
+        true
     }
 
     /// The time step of a gyroscope sample at `t` since the previous one; `None` while

@@ -394,14 +394,6 @@ impl AttitudeEkf {
     /// Collects the initial averages; `true` while still initialising.
     /// Feeds the initial averaging; `true` while it lasts (the sample is used up).
     fn initialising(&mut self, t: f64, a: Option<Vector3<f64>>, m: Option<Vector3<f64>>) -> bool {
-        match self.core.initialising(t, a, m) {
-            None => false,
-            Some(q0) => {
-                if let Some(q0) = q0 {
-                    self.q = quat::from_unit(&q0);
-                }
-                true
-            }
-        }
+        self.core.initialising(t, a, m, &mut self.q)
     }
 }

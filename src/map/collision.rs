@@ -209,13 +209,7 @@ impl Collider<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn room() -> Grid {
-        let mut g = Grid::new(100, 60, 0.1);
-        g.fill_rect(5.0, 0.0, 5.19, 1.99, Cell::Obstacle);
-        g.fill_rect(5.0, 3.0, 5.19, 6.0, Cell::Obstacle);
-        g
-    }
+    use crate::map::grid::tests::room;
 
     #[test]
     fn a_wall_blocks_and_a_door_lets_through() {

@@ -281,12 +281,12 @@ impl Grid {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A 10 m × 6 m room with 0.1 m cells, a wall at x = 5 (0.2 m thick) with a 1 m door
     /// at y = 2..3.
-    fn room() -> Grid {
+    pub(crate) fn room() -> Grid {
         let mut g = Grid::new(100, 60, 0.1);
         g.fill_rect(5.0, 0.0, 5.19, 1.99, Cell::Obstacle);
         g.fill_rect(5.0, 3.0, 5.19, 6.0, Cell::Obstacle);
