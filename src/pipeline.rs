@@ -12,25 +12,10 @@ use crate::filter::{FilterSummary, MapFilter, ResolvedStart, Smoothing, StartSpe
 use crate::map::FloorMap;
 use crate::pose::{Pose, Trajectory};
 use crate::recording::{Recording, SensorKind, Stream};
-use crate::steps::{LengthModel, Profile, Step};
+use crate::steps::Step;
 use crate::tracker::{Tracker, TrackerSetup, Update};
 
 pub use crate::settings::HeadingSource;
-
-/// The default step-length profile when none is given: Tian's model with the K fitted on
-/// the 180 SLE test_path1 walks (`pdr fit-steps`), for a walker of 1.75 m unless the
-/// recording or `--height` says otherwise.
-pub fn default_profile() -> Profile {
-    Profile {
-        model: LengthModel::Tian,
-        k: 0.3076,
-        height_m: Some(1.75),
-        walks: 180,
-        residual_rms_m: 2.05,
-        mean_abs_error_pct: 9.2,
-        per_person: Default::default(),
-    }
-}
 
 pub use crate::tracker::Options;
 
