@@ -121,18 +121,6 @@ impl Profile {
             .unwrap_or(self.k)
     }
 
-    /// The per-step length model for a walker: K for `person`, the height (`height_m`, else
-    /// the profile's) checked once. Errors when the model needs a height and none is known.
-    pub fn for_walker(&self, height_m: Option<f64>, person: Option<&str>) -> Result<StepLength> {
-        // `terms` checks the height and says what is missing.
-        self.model.terms(&[], height_m.or(self.height_m))?;
-        Ok(StepLength {
-            model: self.model,
-            k: self.k_for(person),
-            h: height_m.or(self.height_m).unwrap_or(1.0),
-        })
-    }
-
     /// Fills `length_m` of every step. `height_m` overrides the profile's height.
     pub fn apply(
         &self,

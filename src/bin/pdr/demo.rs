@@ -5,10 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use pdr::eval::Stats;
-use pdr::eval::track::waypoint_errors;
 use pdr::map::{ColourRules, FloorMap, Grid};
-use pdr::pipeline::{self, Options};
+use pdr::pipeline;
 use pdr::summary::RecordingSummary;
 
 const SAMPLE_NAME: &str = "demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz";
@@ -67,28 +65,10 @@ fn go(a: Args) -> pdr::Result<()> {
         landmarks: Vec::new(),
         geo: None,
     });
-    let o = Options::default();
-    let (start, t0) = pipeline::first_waypoint(&rec)?;
-    let wps = rec.truth.waypoints.clone().unwrap_or_default();
-    let sh = pipeline::steps_and_headings(&rec, &o)?;
-    let shs = sh.dead_reckon(start, t0);
-    let run = sh.filter(&pipeline::FilterInput {
-        start: pdr::filter::Start::Point(start),
-        t0,
-        map: map.clone(),
-        landmarks: &[],
-        events: &[],
-        pf: &Default::default(),
-        snapshot: 0,
-    })?;
-    let pf_pts: Vec<_> = run.track.to_vec();
-    let stats = |e: Vec<pdr::eval::track::WaypointError>| {
-        Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>())
-    };
-    let (s_pf, s_shs) = (
-        stats(waypoint_errors(&pf_pts, &wps)),
-        stats(waypoint_errors(&shs, &wps)),
-    );
+    let run = pipeline::track(&rec, &pipeline::TrackJob::default(), Some(map.clone()))?;
+    let score = pdr::eval::track::score_run(&rec, &run)?;
+    let (s_pf, s_shs) = (score.stats["filter"], score.stats["shs"]);
+    let shs = &run.shs;
     let steps = shs.len().saturating_sub(1);
     println!(
         "pdr demo: a {:.0} s walk in a shopping mall (ILC 2.0, site1 floor F2, phone held in front),\n\
@@ -111,8 +91,7 @@ fn go(a: Args) -> pdr::Result<()> {
             k, s.mean, s.median, s.p90, s.max
         );
     }
-    let title = pdr::report::trajectory_title(&rec.name, &map, &shs, &pf_pts, &wps);
-    pdr::report::plot_trajectories(&a.plot, &map, &shs, &pf_pts, &wps, &title)?;
+    pdr::report::plot_run(&a.plot, &rec, Some(&map), &run)?;
     println!("\nplot: {}", a.plot.display());
     Ok(())
 }
