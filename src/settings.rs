@@ -399,6 +399,26 @@ where
     })
 }
 
+/// `base` with `over` on top, table by table, as [`overlay`] does with a TOML text (a
+/// binding's keyword arguments arrive as JSON); unknown keys and wrong types are errors
+/// naming the key. Not checked against the bounds: call `check` on the result.
+///
+/// ```
+/// let s: pdr::Settings = pdr::settings::overlay_json(
+///     pdr::Settings::default(), serde_json::json!({"filter": {"particles": 500}}))?;
+/// assert_eq!(s.filter.particles, 500);
+/// assert_eq!(s.steps, pdr::steps::DetectorSettings::default());
+/// # Ok::<(), pdr::Error>(())
+/// ```
+pub fn overlay_json<T>(base: T, over: serde_json::Value) -> Result<T>
+where
+    T: Serialize + serde::de::DeserializeOwned,
+{
+    let mut merged = serde_json::to_value(&base).map_err(|e| Error::Settings(e.to_string()))?;
+    merge(&mut merged, over);
+    serde_json::from_value(merged).map_err(|e| Error::Settings(format!("bad settings: {e}")))
+}
+
 /// Tables merge key by key; anything else replaces.
 fn merge(base: &mut serde_json::Value, over: serde_json::Value) {
     match (base, over) {

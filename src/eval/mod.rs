@@ -1,6 +1,7 @@
 //! Evaluation against ground truth: metrics only, no I/O.
 
 pub mod attitude;
+pub mod batch;
 pub mod distance;
 pub mod events;
 pub mod heading;

@@ -186,6 +186,30 @@ pub fn summaries(rows: &[StepRow]) -> (StepGroup, BTreeMap<String, StepGroup>) {
     )
 }
 
+/// What `pdr eval steps --json` prints: the setup, each recording's row, the summaries,
+/// and the failed and skipped recordings. `preset` names the settings' preset.
+pub fn report_json(
+    rows: &[StepRow],
+    failures: &[(std::path::PathBuf, Error)],
+    preset: &str,
+    settings: &DetectorSettings,
+    tolerance_s: f64,
+    debounce_s: f64,
+) -> serde_json::Value {
+    let (summary, modes) = summaries(rows);
+    serde_json::json!({
+        "preset": preset,
+        "tolerance_s": tolerance_s,
+        "truth_debounce_s": debounce_s,
+        "settings": settings,
+        "recordings": rows,
+        "summary": summary,
+        "per_carrying_mode": modes,
+        "failed": super::batch::failures_json(failures),
+        "skipped": super::batch::skipped_json(failures),
+    })
+}
+
 /// The table `pdr eval steps` prints; `setup` says the preset, tolerance and debounce.
 pub fn table(rows: &[StepRow], setup: &str) -> String {
     let mut o = String::new();

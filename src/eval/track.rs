@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{Num, Stats};
 use crate::error::{Error, Result};
@@ -12,7 +12,7 @@ use crate::pipeline::TrackRun;
 use crate::pose::{Pose, position_at};
 use crate::recording::{Recording, Waypoint};
 
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WaypointError {
     pub t: f64,
     pub error_m: f64,
@@ -115,16 +115,7 @@ pub fn score_run(rec: &Recording, run: &TrackRun) -> Result<RecordingScore> {
             errors.push(waypoint_errors(sm, wps));
         }
     }
-    let stats = errors
-        .iter()
-        .zip(METHODS)
-        .map(|(e, (k, _))| {
-            (
-                k,
-                Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>()),
-            )
-        })
-        .collect();
+    let stats = method_stats(&errors);
     let s = run.filter.as_ref().map(|f| &f.summary);
     Ok(RecordingScore {
         name: rec.name.clone(),
@@ -136,6 +127,87 @@ pub fn score_run(rec: &Recording, run: &TrackRun) -> Result<RecordingScore> {
         scale: s.map(|s| s.scale),
         mean_particles: s.map(|s| s.mean_particles),
         errors,
+    })
+}
+
+/// Per method of [`METHODS`], the statistics of its errors.
+fn method_stats(errors: &[Vec<WaypointError>]) -> BTreeMap<&'static str, Stats> {
+    errors
+        .iter()
+        .zip(METHODS)
+        .map(|(e, (k, _))| {
+            (
+                k,
+                Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>()),
+            )
+        })
+        .collect()
+}
+
+/// A [`RecordingScore`] as it travels between processes (a Dask worker to the client):
+/// everything but the statistics, which [`RecordingScore::from_wire`] recomputes from the
+/// errors, so pooling on the far side gives the same figures to the last bit.
+#[derive(Serialize, Deserialize)]
+struct ScoreWire {
+    name: String,
+    floor: Option<String>,
+    recoveries: usize,
+    wall_passes: usize,
+    offset_deg: Option<[f64; 2]>,
+    scale: Option<[f64; 2]>,
+    mean_particles: Option<f64>,
+    errors: Vec<Vec<WaypointError>>,
+}
+
+impl RecordingScore {
+    /// This score as JSON with its per-waypoint errors (floats round-trip exactly).
+    pub fn to_wire(&self) -> String {
+        serde_json::to_string(&ScoreWire {
+            name: self.name.clone(),
+            floor: self.floor.clone(),
+            recoveries: self.recoveries,
+            wall_passes: self.wall_passes,
+            offset_deg: self.offset_deg,
+            scale: self.scale,
+            mean_particles: self.mean_particles,
+            errors: self.errors.clone(),
+        })
+        .expect("a score serialises")
+    }
+
+    /// The score [`RecordingScore::to_wire`] wrote.
+    pub fn from_wire(text: &str) -> Result<RecordingScore> {
+        let w: ScoreWire = serde_json::from_str(text)
+            .map_err(|e| Error::Settings(format!("not a pdr recording score: {e}")))?;
+        Ok(RecordingScore {
+            name: w.name,
+            floor: w.floor,
+            stats: method_stats(&w.errors),
+            recoveries: w.recoveries,
+            wall_passes: w.wall_passes,
+            offset_deg: w.offset_deg,
+            scale: w.scale,
+            mean_particles: w.mean_particles,
+            errors: w.errors,
+        })
+    }
+}
+
+/// What `pdr eval track --json` prints: the recordings' scores, the pooled statistics,
+/// the filter's recoveries and wall passes, and the failed and skipped recordings.
+pub fn report_json(
+    rows: &[RecordingScore],
+    failures: &[super::batch::Failure],
+) -> serde_json::Value {
+    let pooled = pool(rows);
+    let (failed, skipped) = super::batch::failure_lists(failures);
+    serde_json::json!({
+        "recordings": rows,
+        "pooled": pooled.json(),
+        "recoveries": pooled.recoveries,
+        "wall_passes": pooled.wall_passes,
+        "failed": failed,
+        "skipped": skipped,
     })
 }
 

@@ -37,21 +37,7 @@ pub fn batch_code(failures: &[(PathBuf, Error)], total: usize) -> u8 {
     }
 }
 
-/// Splits a batch's results into the successes and the failures (with their paths).
-pub fn partition<T>(
-    paths: &[PathBuf],
-    results: Vec<Result<T, Error>>,
-) -> (Vec<T>, Vec<(PathBuf, Error)>) {
-    let mut ok = Vec::new();
-    let mut failed = Vec::new();
-    for (p, r) in paths.iter().zip(results) {
-        match r {
-            Ok(v) => ok.push(v),
-            Err(e) => failed.push((p.clone(), e)),
-        }
-    }
-    (ok, failed)
-}
+pub use pdr::eval::batch::{failures_json, partition, skipped_json};
 
 /// The exit code of a batch command: its own, or a setup error printed and 2.
 pub fn finish_batch(r: Result<u8, Error>) -> u8 {
@@ -59,24 +45,6 @@ pub fn finish_batch(r: Result<u8, Error>) -> u8 {
         crate::common::print_error(&e);
         2
     })
-}
-
-/// The `failed` list of a batch's `--json`: each path with its error.
-pub fn failures_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
-    failures
-        .iter()
-        .filter(|(_, e)| !matches!(e, Error::NoTruth { .. }))
-        .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "error": e.to_string()}))
-        .collect()
-}
-
-/// The `skipped` list of a batch's `--json`: recordings without the ground truth needed.
-pub fn skipped_json(failures: &[(PathBuf, Error)]) -> serde_json::Value {
-    failures
-        .iter()
-        .filter(|(_, e)| matches!(e, Error::NoTruth { .. }))
-        .map(|(p, e)| serde_json::json!({"path": p.display().to_string(), "why": e.to_string()}))
-        .collect()
 }
 
 /// A progress bar for a batch of `n` recordings on stderr, drawn only when stderr is a

@@ -103,18 +103,14 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
         eprintln!("plot written to {}", out.display());
     }
     if a.common.json {
-        let (summary, modes) = step_eval::summaries(&rows);
-        let v = serde_json::json!({
-            "preset": preset,
-            "tolerance_s": a.tolerance,
-            "truth_debounce_s": a.truth_debounce,
-            "settings": settings,
-            "recordings": rows,
-            "summary": summary,
-            "per_carrying_mode": modes,
-            "failed": crate::batch::failures_json(&failures),
-            "skipped": crate::batch::skipped_json(&failures),
-        });
+        let v = step_eval::report_json(
+            &rows,
+            &failures,
+            preset,
+            &settings,
+            a.tolerance,
+            a.truth_debounce,
+        );
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         let debounce = if a.truth_debounce > 0.0 {

@@ -97,14 +97,7 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
         std::fs::write(out, pooled.rows_csv(&rows)).map_err(|e| pdr::Error::io(out, e))?;
     }
     if a.json {
-        let v = serde_json::json!({
-            "recordings": rows,
-            "pooled": pooled.json(),
-            "recoveries": pooled.recoveries,
-            "wall_passes": pooled.wall_passes,
-            "failed": crate::batch::failures_json(&failures),
-            "skipped": crate::batch::skipped_json(&failures),
-        });
+        let v = pdr::eval::track::report_json(&rows, &pdr::eval::batch::Failure::all(&failures));
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         print!("{}", pooled.table(&rows));

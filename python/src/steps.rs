@@ -1,0 +1,113 @@
+//! The step detector, streaming and batch.
+
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use pdr::steps::{self, Step};
+
+use crate::arrays::{rows, sample, times, vec1};
+use crate::errors::{OrPy, bad_array};
+use crate::recording::Recording;
+use crate::settings::resolve;
+
+/// A step as a tuple: t (s), frequency (Hz, None after a pause), Amax − Amin (m/s²).
+type StepTuple = (f64, Option<f64>, f64);
+
+fn tuple(s: &Step) -> StepTuple {
+    (s.t, s.frequency_hz, s.acc_range)
+}
+
+/// The step detector (settings `[steps]`), sample by sample.
+#[pyclass(module = "pdr._pdr")]
+pub struct StepDetector {
+    d: steps::StepDetector,
+    last: f64,
+    out: Vec<Step>,
+}
+
+#[pymethods]
+impl StepDetector {
+    #[new]
+    fn new(preset: &str, overrides: &str) -> PyResult<Self> {
+        let s = resolve(preset, overrides, false).or_py()?;
+        Ok(StepDetector {
+            d: steps::StepDetector::new(s.steps).or_py()?,
+            last: f64::NEG_INFINITY,
+            out: Vec::new(),
+        })
+    }
+    /// An accelerometer sample (t in s, m/s²); returns the steps it confirmed.
+    fn push(&mut self, t: f64, acc: Vec<f64>) -> PyResult<Vec<StepTuple>> {
+        let a = sample::<3>(t, acc, "accelerometer")?;
+        if t < self.last {
+            return Err(bad_array(format!(
+                "accelerometer: time goes backwards ({t} s after {} s)",
+                self.last
+            )));
+        }
+        self.last = t;
+        self.out.clear();
+        self.d.push(t, a, &mut self.out);
+        Ok(self.out.iter().map(tuple).collect())
+    }
+    /// The end of the stream: the steps still pending.
+    fn finish(&mut self) -> Vec<StepTuple> {
+        self.out.clear();
+        self.d.finish(&mut self.out);
+        self.out.iter().map(tuple).collect()
+    }
+}
+
+type StepArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+fn arrays<'py>(py: Python<'py>, s: &[Step]) -> StepArrays<'py> {
+    (
+        vec1(py, s.iter().map(|s| s.t).collect()),
+        vec1(
+            py,
+            s.iter()
+                .map(|s| s.frequency_hz.unwrap_or(f64::NAN))
+                .collect(),
+        ),
+        vec1(py, s.iter().map(|s| s.acc_range).collect()),
+    )
+}
+
+/// Steps in accelerometer arrays: times, frequencies (NaN after a pause), ranges.
+#[pyfunction]
+pub fn detect_steps<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    acc: PyReadonlyArray2<'py, f64>,
+    preset: &str,
+    overrides: &str,
+) -> PyResult<StepArrays<'py>> {
+    let s = resolve(preset, overrides, false).or_py()?;
+    let t = times(&t, "accelerometer")?;
+    let a = rows(&acc, t.len(), 3, "accelerometer")?;
+    let mut stream = pdr::Stream::xyz(pdr::SensorKind::Accelerometer);
+    stream.t = t;
+    stream.data = a;
+    let found = py
+        .detach(|| steps::detector::detect_in_stream(&stream, &s.steps))
+        .or_py()?;
+    Ok(arrays(py, &found))
+}
+
+/// Steps of a recording, as `pdr steps` finds them.
+#[pyfunction]
+pub fn recording_steps<'py>(
+    py: Python<'py>,
+    rec: &Recording,
+    preset: &str,
+    overrides: &str,
+) -> PyResult<StepArrays<'py>> {
+    let s = resolve(preset, overrides, false).or_py()?;
+    let r = rec.rec.clone();
+    let found = py.detach(|| steps::detect_steps(&r, &s.steps)).or_py()?;
+    Ok(arrays(py, &found))
+}

@@ -1,0 +1,53 @@
+import json
+
+import numpy as np
+import pytest
+
+import pdr
+from conftest import FIXTURES, ILC_TRACE
+
+
+def walking(seconds=20.0, hz=100.0, cadence=2.0):
+    t = np.arange(0, seconds, 1 / hz)
+    acc = np.column_stack([0.3 * np.sin(np.pi * cadence * t), np.zeros_like(t), 9.81 + 2.5 * np.sin(2 * np.pi * cadence * t)])
+    return t, acc
+
+
+def test_synthetic_walk_has_its_steps():
+    t, acc = walking()
+    steps = pdr.detect_steps(t, acc)
+    # 2 steps a second for 20 s; the walk detector needs ~1 s to start.
+    assert 36 <= len(steps) <= 40, len(steps)
+    f = steps.frequency_hz[~np.isnan(steps.frequency_hz)]
+    assert abs(np.median(f) - 2.0) < 0.05
+    assert np.median(steps.acc_range) > 3.0
+
+
+def test_streaming_equals_batch():
+    rec = pdr.read(ILC_TRACE)
+    a = rec.streams["accelerometer"]
+    batch = pdr.detect_steps(a.t, a.values)
+    d = pdr.StepDetector()
+    got = []
+    for t, v in zip(a.t, a.values):
+        got += d.push(t, v)
+    got += d.finish()
+    assert len(got) == len(batch) > 50
+    np.testing.assert_array_equal([s.t for s in got], batch.t)
+    np.testing.assert_array_equal([s.acc_range for s in got], batch.acc_range)
+    np.testing.assert_array_equal(pdr.detect_steps(rec).t, batch.t)
+
+
+def test_evaluate_steps_equals_the_cli_json(cli):
+    folder = FIXTURES / "oxford-steps"
+    want = json.loads(cli("eval", "steps", folder, "--json"))
+    got = pdr.evaluate_steps(folder)
+    assert got == want
+    assert got["summary"]["pooled_f1"] > 0.9
+    thesis = pdr.evaluate_steps(folder, settings=pdr.Settings("thesis"))
+    assert thesis == json.loads(cli("eval", "steps", folder, "--json", "--step-preset", "thesis"))
+
+
+def test_detector_settings_are_checked():
+    with pytest.raises(pdr.SettingsError):
+        pdr.StepDetector(pdr.Settings(steps={"walk_std": -1.0}))
