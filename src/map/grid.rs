@@ -74,6 +74,50 @@ pub struct Grid {
     pub(super) clearance: std::sync::OnceLock<super::collision::Clearance>,
 }
 
+/// The most cells a map may have (10⁸: 100 MB of cells, a 2 km × 2 km floor at 0.2 m).
+pub const MAX_CELLS: f64 = 1e8;
+/// The largest floor side, metres: a building, not a country (a larger size is a unit
+/// mistake, e.g. degrees or millimetres).
+pub const MAX_SIDE_M: f64 = 100_000.0;
+
+/// A floor's size in metres: finite, positive and at most [`MAX_SIDE_M`].
+pub fn check_extent(path: &Path, width_m: f64, height_m: f64) -> Result<()> {
+    for (what, v) in [("width", width_m), ("height", height_m)] {
+        if !(v.is_finite() && v > 0.0 && v <= MAX_SIDE_M) {
+            return Err(Error::invalid(
+                path,
+                format!(
+                    "the floor's {what} is {v} m; it must be a positive number of metres up to {MAX_SIDE_M}"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The columns and rows of a `width_m` × `height_m` floor at `cell` metres, checked in
+/// floating point before anything is allocated (at most [`MAX_CELLS`]).
+pub fn cells_for(path: &Path, width_m: f64, height_m: f64, cell: f64) -> Result<(usize, usize)> {
+    check_extent(path, width_m, height_m)?;
+    if !(cell.is_finite() && cell >= 1e-3 && cell <= 100.0) {
+        return Err(Error::invalid(
+            path,
+            format!("cell_m is {cell}; it must lie between 0.001 and 100 metres"),
+        ));
+    }
+    let (cols, rows) = (
+        (width_m / cell).ceil().max(1.0),
+        (height_m / cell).ceil().max(1.0),
+    );
+    if cols * rows > MAX_CELLS {
+        return Err(Error::invalid(
+            path,
+            format!("{cols} × {rows} cells is too many (at most {MAX_CELLS}): raise cell_m"),
+        ));
+    }
+    Ok((cols as usize, rows as usize))
+}
+
 impl Grid {
     /// A grid of `cols` × `rows` free cells of `cell` metres.
     pub fn new(cols: usize, rows: usize, cell: f64) -> Grid {
@@ -177,10 +221,16 @@ impl Grid {
         height_m: f64,
         rules: &ColourRules,
     ) -> Result<Grid> {
-        if !(width_m > 0.0 && height_m > 0.0) {
+        check_extent(path, width_m, height_m)?;
+        // Decoding is width × height × 4 bytes: check the header's size first.
+        let (w, h) = image::image_dimensions(path)
+            .map_err(|e| Error::invalid(path, format!("cannot read the floor image: {e}")))?;
+        if w as f64 * h as f64 > MAX_CELLS {
             return Err(Error::invalid(
                 path,
-                "the floor plan needs its size in metres: set width_m and height_m (or meters_per_pixel) in the map spec",
+                format!(
+                    "the floor image is {w} × {h} pixels, more than {MAX_CELLS}: scale it down (a pixel per 0.1-0.5 m is plenty)"
+                ),
             ));
         }
         let img = image::open(path)
@@ -210,12 +260,7 @@ impl Grid {
         height_m: f64,
         rules: &ColourRules,
     ) -> Result<Grid> {
-        if !(width_m > 0.0 && height_m > 0.0) {
-            return Err(Error::invalid(
-                path,
-                "the floor plan needs its size in metres: set width_m and height_m (or meters_per_pixel) in the map spec",
-            ));
-        }
+        check_extent(path, width_m, height_m)?;
         let (w, h) = (img.width() as usize, img.height() as usize);
         if w == 0 || h == 0 {
             return Err(Error::invalid(path, "the floor image is empty"));

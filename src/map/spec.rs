@@ -87,8 +87,20 @@ impl FloorMap {
     }
 }
 
-/// Loads a map spec (TOML) or an ILC floor folder.
+/// Loads a map spec (TOML) or an ILC floor folder. A map without a walkable cell is an
+/// error (nothing could be tracked on it).
 pub fn load(path: &Path) -> Result<FloorMap> {
+    let map = load_any(path)?;
+    if map.grid.free_fraction() == 0.0 {
+        return Err(Error::invalid(
+            path,
+            "the map has no walkable cell: check its outline (or the image's colours and the colour rules)",
+        ));
+    }
+    Ok(map)
+}
+
+fn load_any(path: &Path) -> Result<FloorMap> {
     if path.is_dir() {
         return load_ilc_floor(path);
     }

@@ -163,17 +163,7 @@ pub fn load_geojson(path: &Path, rules: &VectorRules) -> Result<(Grid, Option<Ge
     let (floor, shops) = (convert(floor), convert(shops));
     let size = to_m(hi);
     let cell = rules.cell_m;
-    if cell.is_nan() || cell <= 0.0 {
-        return Err(Error::invalid(path, "cell_m must be positive"));
-    }
-    let cols = (size[0] / cell).ceil().max(1.0) as usize;
-    let rows = (size[1] / cell).ceil().max(1.0) as usize;
-    if cols * rows > 100_000_000 {
-        return Err(Error::invalid(
-            path,
-            format!("{cols} × {rows} cells is too many: raise cell_m"),
-        ));
-    }
+    let (cols, rows) = super::grid::cells_for(path, size[0], size[1], cell)?;
     let mut inside = vec![false; cols * rows];
     for p in &floor {
         fill(p, cell, cols, rows, &mut inside, true);
