@@ -99,7 +99,7 @@ pub fn check_extent(path: &Path, width_m: f64, height_m: f64) -> Result<()> {
 /// floating point before anything is allocated (at most [`MAX_CELLS`]).
 pub fn cells_for(path: &Path, width_m: f64, height_m: f64, cell: f64) -> Result<(usize, usize)> {
     check_extent(path, width_m, height_m)?;
-    if !(cell.is_finite() && cell >= 1e-3 && cell <= 100.0) {
+    if !((1e-3..=100.0).contains(&cell)) {
         return Err(Error::invalid(
             path,
             format!("cell_m is {cell}; it must lie between 0.001 and 100 metres"),
