@@ -122,3 +122,61 @@ fn huge_floor_images_are_refused_before_decoding() {
     assert!(e.contains("20000 × 20000 pixels"), "{e}");
     assert!(t.elapsed().as_secs_f64() < 2.0, "{:?}", t.elapsed());
 }
+
+fn read_error(path: &Path) -> String {
+    match std::panic::catch_unwind(|| pdr::io::read(path, None)) {
+        Ok(Ok(_)) => panic!("{} was read", path.display()),
+        Ok(Err(e)) => e.to_string(),
+        Err(_) => panic!("{} panicked", path.display()),
+    }
+}
+
+/// Defect 3: physically impossible values are errors at their line, checked after the
+/// unit conversion (1e308 g is finite, 1e308 × 9.81 m/s² is not).
+#[test]
+fn impossible_values_are_errors_at_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let head = "t,ax,ay,az,gx,gy,gz,mx,my,mz\n";
+    let row = |t: f64, gx: &str| format!("{t},0,0,9.81,{gx},0,0,20,0,-40\n");
+    for (bad, kind) in [
+        ("1e308", "gyroscope"),
+        ("1e160", "gyroscope"),
+        ("150", "gyroscope"),
+    ] {
+        let text = format!(
+            "{head}{}{}{}",
+            row(0.0, "0"),
+            row(0.01, "0"),
+            row(0.02, bad)
+        );
+        let p = write(dir.path(), "walk.csv", &text);
+        let e = read_error(&p);
+        assert!(
+            e.contains("walk.csv:4:") && e.contains(kind) && e.contains("at most 100 rad/s"),
+            "{e}"
+        );
+    }
+    let p = write(
+        dir.path(),
+        "g.csv",
+        "t,ax[g],ay[g],az[g]\n0,0,0,1\n0.01,0,0,1e308\n",
+    );
+    let e = read_error(&p);
+    assert!(
+        e.contains("g.csv:3:") && e.contains("accelerometer value inf"),
+        "{e}"
+    );
+    let p = write(
+        dir.path(),
+        "t.csv",
+        "t,ax,ay,az\n0,0,0,9.8\n1e300,0,0,9.8\n",
+    );
+    assert!(read_error(&p).contains("t.csv:3: accelerometer time stamp"));
+    // A hard but real motion (a phone dropped: 30 g, 30 rad/s) is read.
+    let p = write(
+        dir.path(),
+        "ok.csv",
+        &format!("{head}0,0,0,294,30,0,0,20,0,-40\n0.01,0,0,9.81,0,0,0,20,0,-40\n"),
+    );
+    assert!(pdr::io::read(&p, None).is_ok());
+}

@@ -58,6 +58,15 @@ pub fn rows(
     Ok(out)
 }
 
+/// One sample of `kind`: `N` finite values within what a sensor can measure.
+pub fn sensor<const N: usize>(kind: pdr::SensorKind, t: f64, v: Vec<f64>) -> PyResult<[f64; N]> {
+    let arr = sample::<N>(t, v, kind.name())?;
+    match pdr::io::implausible(kind, t, &arr) {
+        Some(why) => Err(bad_array(why)),
+        None => Ok(arr),
+    }
+}
+
 /// One sample's values: finite, `N` of them.
 pub fn sample<const N: usize>(t: f64, v: Vec<f64>, what: &str) -> PyResult<[f64; N]> {
     if !t.is_finite() {

@@ -6,7 +6,7 @@ use pyo3::types::PyDict;
 
 use pdr::attitude::{self, AttitudeFilter as Filter, EkfStats};
 
-use crate::arrays::{mat, rows, sample, times, vec1};
+use crate::arrays::{mat, rows, sensor, times, vec1};
 use crate::errors::{OrPy, bad_array};
 use crate::recording::Recording;
 use crate::settings::resolve;
@@ -50,7 +50,7 @@ impl AttitudeFilter {
     }
     /// Time update with a gyroscope sample (t in s, w in rad/s, body axes).
     fn update_gyro(&mut self, t: f64, w: Vec<f64>) -> PyResult<()> {
-        let w = sample::<3>(t, w, "gyroscope")?;
+        let w = sensor::<3>(pdr::SensorKind::Gyroscope, t, w)?;
         self.order(0, t, "gyroscope")?;
         self.f.gyro(t, w);
         self.after = self.f.stats();
@@ -58,7 +58,7 @@ impl AttitudeFilter {
     }
     /// Measurement update with an accelerometer sample (m/s²); false when gated out.
     fn update_accel(&mut self, t: f64, a: Vec<f64>) -> PyResult<bool> {
-        let a = sample::<3>(t, a, "accelerometer")?;
+        let a = sensor::<3>(pdr::SensorKind::Accelerometer, t, a)?;
         self.order(1, t, "accelerometer")?;
         self.f.acc(t, a);
         self.after = self.f.stats();
@@ -66,7 +66,7 @@ impl AttitudeFilter {
     }
     /// Measurement update with a magnetometer sample (µT); false when gated or rejected.
     fn update_mag(&mut self, t: f64, m: Vec<f64>) -> PyResult<bool> {
-        let m = sample::<3>(t, m, "magnetometer")?;
+        let m = sensor::<3>(pdr::SensorKind::Magnetometer, t, m)?;
         self.order(2, t, "magnetometer")?;
         self.f.mag(t, m);
         self.after = self.f.stats();

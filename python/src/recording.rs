@@ -229,6 +229,7 @@ pub fn from_arrays(
                 .collect(),
         );
     }
+    pdr::io::check_plausible(&rec).map_err(|e| bad_array(e.to_string()))?;
     rec.truth.distance_m = distance_m;
     rec.meta.person_height_m = height_m;
     rec.meta.carrying_mode = carrying_mode;

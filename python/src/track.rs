@@ -11,7 +11,7 @@ use pdr::filter::StartSpec;
 use pdr::pipeline::{self, MapCache, Options, TrackJob};
 use pdr::tracker::{self, MapSetup, TrackerSetup, Update};
 
-use crate::arrays::{mat, sample, vec1};
+use crate::arrays::{mat, sensor, vec1};
 use crate::errors::{OrPy, bad_array};
 use crate::recording::Recording;
 use crate::settings::resolve;
@@ -347,7 +347,7 @@ impl Tracker {
         t: f64,
         a: Vec<f64>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let a = sample::<3>(t, a, "accelerometer")?;
+        let a = sensor::<3>(pdr::SensorKind::Accelerometer, t, a)?;
         self.check(0, t, "accelerometer")?;
         updates(py, self.t.push_accel(t, a))
     }
@@ -357,7 +357,7 @@ impl Tracker {
         t: f64,
         w: Vec<f64>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let w = sample::<3>(t, w, "gyroscope")?;
+        let w = sensor::<3>(pdr::SensorKind::Gyroscope, t, w)?;
         self.check(1, t, "gyroscope")?;
         updates(py, self.t.push_gyro(t, w))
     }
@@ -367,7 +367,7 @@ impl Tracker {
         t: f64,
         m: Vec<f64>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let m = sample::<3>(t, m, "magnetometer")?;
+        let m = sensor::<3>(pdr::SensorKind::Magnetometer, t, m)?;
         self.check(2, t, "magnetometer")?;
         updates(py, self.t.push_mag(t, m))
     }
@@ -377,7 +377,7 @@ impl Tracker {
         t: f64,
         q: Vec<f64>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let q = sample::<4>(t, q, "rotation_vector")?;
+        let q = sensor::<4>(pdr::SensorKind::RotationVector, t, q)?;
         self.check(3, t, "rotation vector")?;
         updates(py, self.t.push_rotation(t, q))
     }

@@ -84,6 +84,8 @@ def test_flags_and_accuracy_on_a_still_phone():
         f.update_gyro(1.0, [0, 0, 0])
     with pytest.raises(pdr.InvalidArray, match="finite"):
         f.update_mag(3.1, [np.nan, 0, 0])
+    with pytest.raises(pdr.InvalidArray, match="beyond any sensor"):
+        f.update_gyro(3.1, [1e308, 0, 0])
     with pytest.raises(pdr.InvalidArray, match="3 values"):
         f.update_accel(3.1, [0, 9.81])
 

@@ -48,6 +48,8 @@ def test_from_arrays_round_trip_and_pandas():
         (np.array([0, 1, np.nan, 3, 4.0]), np.zeros((5, 3)), "finite"),
         (np.array([0, 1, 0.5, 3, 4.0]), np.zeros((5, 3)), "backwards"),
         (np.arange(5.0), np.full((5, 3), np.inf), "finite"),
+        (np.arange(5.0), np.full((5, 3), 1e308), "beyond any sensor"),
+        (np.array([0, 1, 2, 3, 1e300]), np.zeros((5, 3)), "not a clock"),
     ],
 )
 def test_bad_arrays_raise(t, v, what):

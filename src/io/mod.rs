@@ -34,6 +34,7 @@ pub(crate) mod text;
 pub mod trajectory;
 
 pub use find::find_recordings;
+pub use text::{MAX_ABS_T, bound, check_plausible, implausible};
 
 use std::path::Path;
 
@@ -54,7 +55,9 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Some(f) => f,
         None => detect::detect(path)?,
     };
-    (registry::reader(format).read)(path)
+    let rec = (registry::reader(format).read)(path)?;
+    text::check_plausible(&rec)?;
+    Ok(rec)
 }
 
 /// Reads a single-file recording already in memory (e.g. a bundled sample). `name` is used
@@ -66,7 +69,11 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
         None => detect::detect_bytes(name, &data)?,
     };
     match registry::reader(format).parse {
-        Some(parse) => parse(name, &data),
+        Some(parse) => {
+            let rec = parse(name, &data)?;
+            text::check_plausible(&rec)?;
+            Ok(rec)
+        }
         None => Err(Error::invalid(
             name,
             "this format is a folder; read it from disk",

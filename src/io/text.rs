@@ -6,7 +6,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::recording::Stream;
+use crate::recording::{SensorKind, Stream};
 
 /// Reads a whole file into memory, decompressing gzip transparently.
 ///
@@ -235,7 +235,64 @@ pub fn push_checked(
             ),
         ));
     }
+    if let Some(why) = implausible(stream.kind, t, values) {
+        return Err(Error::parse(path, line, why));
+    }
     stream.push(t, values);
+    Ok(())
+}
+
+/// The largest magnitude a value of each kind may have, in pdr's units: beyond it the value
+/// is not a measurement (a phone's sensors saturate far below) but a broken line, and one
+/// such value would poison every filter after it (a gyroscope sample of 1e308 rad/s makes
+/// every later quaternion NaN). Bounds on each value column, after unit conversion.
+pub fn bound(kind: SensorKind) -> (f64, &'static str) {
+    use SensorKind as K;
+    match kind {
+        K::Accelerometer | K::AccelerometerUncalibrated | K::LinearAcceleration => (2000.0, "m/s²"),
+        K::Gyroscope | K::GyroscopeUncalibrated => (100.0, "rad/s"),
+        K::Magnetometer | K::MagnetometerUncalibrated => (10_000.0, "µT"),
+        K::RotationVector => (10.0, "(unitless)"),
+        K::Orientation => (100.0, "rad"),
+        K::Pressure => (2000.0, "hPa"),
+        K::StepCounter => (1e9, "steps"),
+    }
+}
+
+/// Timestamps beyond this many seconds from zero are not a clock (Unix time is ~2e9 s).
+pub const MAX_ABS_T: f64 = 1e12;
+
+/// Why a sample cannot be a measurement (see [`bound`]), or `None`.
+pub fn implausible(kind: SensorKind, t: f64, values: &[f64]) -> Option<String> {
+    if t.is_nan() || t.abs() > MAX_ABS_T {
+        return Some(format!(
+            "{kind} time stamp {t} s is not a clock reading (|t| must be under {MAX_ABS_T} s)"
+        ));
+    }
+    let (max, unit) = bound(kind);
+    values
+        .iter()
+        .find(|v| v.is_nan() || v.abs() > max)
+        .map(|v| {
+            format!("{kind} value {v} {unit} is beyond any sensor (|value| at most {max} {unit})")
+        })
+}
+
+/// Every sample of every stream of `rec` within [`bound`] (for readers that build streams
+/// without [`push_checked`]); the error names the stream and the sample's time.
+pub fn check_plausible(rec: &crate::recording::Recording) -> Result<()> {
+    for d in &rec.devices {
+        for s in &d.streams {
+            for i in 0..s.len() {
+                if let Some(why) = implausible(s.kind, s.t[i], s.row(i)) {
+                    return Err(Error::invalid(
+                        &rec.source,
+                        format!("{why}, in {}'s sample at t = {} s", d.name, s.t[i]),
+                    ));
+                }
+            }
+        }
+    }
     Ok(())
 }
 
