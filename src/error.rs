@@ -42,19 +42,59 @@ pub enum Error {
     Settings(String),
 }
 
+/// The longest run of input a message quotes, and the longest message, in characters.
+pub const MAX_QUOTED: usize = 80;
+pub const MAX_MESSAGE: usize = 600;
+
+/// `msg` with every run of more than [`MAX_QUOTED`] characters without a space cut to that
+/// length with an ellipsis, and the whole cut at [`MAX_MESSAGE`]: a message quotes the
+/// input that was wrong, and a hostile input (a 10 MB column name, a file with CR-only line
+/// endings that reads as one line) must not come back whole on the terminal.
+pub fn bounded(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(MAX_MESSAGE + 4));
+    let mut run = 0usize;
+    let mut total = 0usize;
+    for c in msg.chars() {
+        if c.is_whitespace() {
+            run = 0;
+        } else {
+            run += 1;
+            if run > MAX_QUOTED {
+                if run == MAX_QUOTED + 1 {
+                    out.push('…');
+                    total += 1;
+                }
+                continue;
+            }
+        }
+        if total >= MAX_MESSAGE {
+            out.push('…');
+            break;
+        }
+        // Control characters (a CR, a NUL) would garble the terminal: shown as a space.
+        out.push(if c.is_control() && c != '\n' && c != '\t' {
+            ' '
+        } else {
+            c
+        });
+        total += 1;
+    }
+    out
+}
+
 impl Error {
     pub fn parse(path: &Path, line: usize, msg: impl Into<String>) -> Self {
         Error::Parse {
             path: path.to_path_buf(),
             line,
-            msg: msg.into(),
+            msg: bounded(&msg.into()),
         }
     }
 
     pub fn invalid(path: &Path, msg: impl Into<String>) -> Self {
         Error::Invalid {
             path: path.to_path_buf(),
-            msg: msg.into(),
+            msg: bounded(&msg.into()),
         }
     }
 

@@ -180,3 +180,247 @@ fn impossible_values_are_errors_at_their_line() {
     );
     assert!(pdr::io::read(&p, None).is_ok());
 }
+
+/// Defect 4: an empty ILC field is an error at its line, not a column shift.
+#[test]
+fn an_empty_ilc_field_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = "1574581114351\tTYPE_ACCELEROMETER\t-1.4\t1.0\t9.1\t2\n";
+    let p = write(
+        dir.path(),
+        "t.txt",
+        &format!("{good}1574581114371\tTYPE_ACCELEROMETER\t-14.2\t22.6\t\t3\n"),
+    );
+    let e = read_error(&p);
+    assert!(
+        e.contains("t.txt:2:") && e.contains("field 5 is empty"),
+        "{e}"
+    );
+    // A trailing tab is not a field.
+    let p = write(
+        dir.path(),
+        "u.txt",
+        &format!("{good}1574581114371\tTYPE_ACCELEROMETER\t-1.4\t1.0\t9.1\t2\t\n"),
+    );
+    assert_eq!(
+        pdr::io::read(&p, None)
+            .unwrap()
+            .stream(pdr::SensorKind::Accelerometer)
+            .unwrap()
+            .len(),
+        2
+    );
+}
+
+/// Defect 5: phyphox and SensorLog rows that are cut short or half empty are errors at
+/// their line; a header with no rows says "no samples".
+#[test]
+fn short_and_half_empty_rows_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let head =
+        "\"Time (s)\",\"Gyroscope x (rad/s)\",\"Gyroscope y (rad/s)\",\"Gyroscope z (rad/s)\"\n";
+    let p = write(
+        dir.path(),
+        "Gyroscope.csv",
+        &format!("{head}0,1,2,3\n0.01,1,2\n"),
+    );
+    let e = read_error(&p);
+    assert!(
+        e.contains("Gyroscope.csv:3:") && e.contains("3 fields"),
+        "{e}"
+    );
+    let p = write(
+        dir.path(),
+        "Gyroscope.csv",
+        &format!("{head}0,1,2,3\n0.01,1,,3\n"),
+    );
+    let e = read_error(&p);
+    assert!(
+        e.contains("Gyroscope.csv:3:") && e.contains("half-empty gyroscope"),
+        "{e}"
+    );
+    let p = write(dir.path(), "Gyroscope.csv", head);
+    assert!(read_error(&p).contains("no samples"));
+    let head = "loggingTime(txt),loggingSample(N),accelerometerTimestamp_sinceReboot(s),accelerometerAccelerationX(G),accelerometerAccelerationY(G),accelerometerAccelerationZ(G)\n";
+    let row = "2024-01-01 10:00:00.000,0,100.00,0.0,0.0,-1.0\n";
+    let p = write(
+        dir.path(),
+        "sl.csv",
+        &format!("{head}{row}2024-01-01 10:00:00.010,1,100.01,0.0,\n"),
+    );
+    let e = read_error(&p);
+    assert!(e.contains("sl.csv:3:") && e.contains("fields"), "{e}");
+    let p = write(
+        dir.path(),
+        "sl.csv",
+        &format!("{head}{row}2024-01-01 10:00:00.010,1,100.01,0.0,,-1.0\n"),
+    );
+    let e = read_error(&p);
+    assert!(
+        e.contains("sl.csv:3:") && e.contains("half-empty accelerometer"),
+        "{e}"
+    );
+    let p = write(
+        dir.path(),
+        "sl.csv",
+        &format!("{head}{row}2024-01-01 10:00:00.010,1,100.01,0.0,0.0,-1.0\n"),
+    );
+    assert_eq!(
+        pdr::io::read(&p, None)
+            .unwrap()
+            .stream(pdr::SensorKind::Accelerometer)
+            .unwrap()
+            .len(),
+        2
+    );
+}
+
+/// Defect 8: a message quotes at most ~80 characters of the input, however long it is.
+#[test]
+fn messages_do_not_echo_unbounded_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = "q".repeat(10_000_000);
+    let p = write(
+        dir.path(),
+        "wide.csv",
+        &format!("t,ax,ay,az,{long}\n0,0,0,9.8,1\n"),
+    );
+    let rec = pdr::io::read(&p, Some(pdr::Format::Csv)).unwrap();
+    assert!(
+        rec.notes.iter().all(|n| n.len() < 1000),
+        "{:?}",
+        rec.notes.iter().map(|n| n.len()).collect::<Vec<_>>()
+    );
+    let p = write(
+        dir.path(),
+        "wide2.csv",
+        &format!("t,ax,ay,{long}\n0,0,0,9.8\n"),
+    );
+    let e = pdr::io::read(&p, Some(pdr::Format::Csv))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.len() < 1000, "{} bytes", e.len());
+    // CR-only line endings: the file reads as one line.
+    let text = "t,ax,ay,az\r0,0,0,9.8\r".repeat(100_000);
+    let p = write(dir.path(), "cr.csv", &format!("x{text}"));
+    let e = pdr::io::read(&p, Some(pdr::Format::Csv))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.len() < 1000 && !e.contains('\r'), "{} bytes", e.len());
+    // The CLI prints no more.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pdr"))
+        .args(["info", "--format", "csv", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        !out.status.success() && out.stderr.len() < 1500,
+        "{} bytes",
+        out.stderr.len()
+    );
+}
+
+fn gz(data: &[u8]) -> Vec<u8> {
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    std::io::Write::write_all(&mut e, data).unwrap();
+    e.finish().unwrap()
+}
+
+fn logger_csv(v: [f64; 3]) -> String {
+    let mut s = String::from("time,seconds_elapsed,z,y,x\n");
+    for i in 0..5u64 {
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            1_698_501_144_401_773_000u64 + i * 10_000_000,
+            i as f64 * 0.01,
+            v[2],
+            v[1],
+            v[0]
+        ));
+    }
+    s
+}
+
+/// Defect 7: one rule for every folder format: a member is `X.csv` or `X.csv.gz`, and
+/// gzip content is read under either name.
+#[test]
+fn folder_members_may_be_gzipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let sl = dir.path().join("logger");
+    std::fs::create_dir(&sl).unwrap();
+    std::fs::write(
+        sl.join("Accelerometer.csv.gz"),
+        gz(logger_csv([0.1, 0.0, 0.0]).as_bytes()),
+    )
+    .unwrap();
+    std::fs::write(
+        sl.join("Gravity.csv"),
+        gz(logger_csv([0.0, 0.0, 9.80665]).as_bytes()),
+    )
+    .unwrap();
+    std::fs::write(
+        sl.join("Gyroscope.csv.gz"),
+        gz(logger_csv([0.01, 0.02, 0.03]).as_bytes()),
+    )
+    .unwrap();
+    let rec = pdr::io::read(&sl, None).unwrap();
+    assert_eq!(rec.format, pdr::Format::Sensorlogger);
+    assert_eq!(rec.stream(pdr::SensorKind::Gyroscope).unwrap().len(), 5);
+    // pdr's own folder with phone.csv.gz.
+    let f = dir.path().join("walk");
+    std::fs::create_dir(&f).unwrap();
+    std::fs::write(
+        f.join("phone.csv.gz"),
+        gz(b"t,ax,ay,az\n0,0,0,9.8\n0.01,0,0,9.8\n"),
+    )
+    .unwrap();
+    std::fs::write(f.join("truth_steps.csv.gz"), gz(b"t\n0.005\n")).unwrap();
+    let rec = pdr::io::read(&f, None).unwrap();
+    assert_eq!(rec.format, pdr::Format::Folder);
+    assert_eq!(rec.truth.steps.as_deref(), Some(&[0.005][..]));
+}
+
+/// Defect 6: a member that exists but cannot be read is an error naming it.
+#[test]
+fn broken_folder_members_are_errors_naming_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let acc = "\"Time (s)\",\"Acceleration x (m/s^2)\",\"Acceleration y (m/s^2)\",\"Acceleration z (m/s^2)\"\n0,0,0,9.8\n0.01,0,0,9.8\n";
+    std::fs::write(dir.path().join("Accelerometer.csv"), acc).unwrap();
+    let gyro = gz(b"\"Time (s)\",\"Gyroscope x (rad/s)\",\"Gyroscope y (rad/s)\",\"Gyroscope z (rad/s)\"\n0,0,0,0\n0.01,0,0,0\n");
+    std::fs::write(dir.path().join("Gyroscope.csv"), &gyro[..gyro.len() - 12]).unwrap();
+    let e = pdr::io::read(dir.path(), Some(pdr::Format::Phyphox))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("Gyroscope.csv") && e.contains("truncated"),
+        "{e}"
+    );
+    std::fs::remove_file(dir.path().join("Gyroscope.csv")).unwrap();
+    std::fs::write(dir.path().join("Magnetometer.csv"), "").unwrap();
+    let e = pdr::io::read(dir.path(), Some(pdr::Format::Phyphox))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Magnetometer.csv") && e.contains("empty"), "{e}");
+    std::fs::remove_file(dir.path().join("Magnetometer.csv")).unwrap();
+    assert!(pdr::io::read(dir.path(), Some(pdr::Format::Phyphox)).is_ok());
+    // Sensor Logger: a header-only file is said, not dropped without a word.
+    let sl = dir.path().join("logger");
+    std::fs::create_dir(&sl).unwrap();
+    std::fs::write(sl.join("Accelerometer.csv"), logger_csv([0.1, 0.0, 0.0])).unwrap();
+    std::fs::write(sl.join("Gravity.csv"), logger_csv([0.0, 0.0, 9.80665])).unwrap();
+    std::fs::write(sl.join("Gyroscope.csv"), "time,seconds_elapsed,z,y,x\n").unwrap();
+    let rec = pdr::io::read(&sl, None).unwrap();
+    assert!(
+        rec.notes
+            .iter()
+            .any(|n| n.contains("gyroscope file has a header but no samples")),
+        "{:?}",
+        rec.notes
+    );
+    std::fs::write(sl.join("Magnetometer.csv"), "").unwrap();
+    let e = pdr::io::read(&sl, Some(pdr::Format::Sensorlogger))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Magnetometer.csv") && e.contains("empty"), "{e}");
+}

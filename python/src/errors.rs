@@ -23,7 +23,7 @@ fn raise(
 /// A pdr error as its Python exception.
 pub fn to_py(e: pdr::Error) -> PyErr {
     Python::attach(|py| {
-        let msg = e.to_string();
+        let msg = pdr::error::bounded(&e.to_string());
         match &e {
             pdr::Error::Io { path, .. } => {
                 raise(py, "ReadError", msg, Some(path.display().to_string()), None)

@@ -13,11 +13,13 @@ use crate::recording::{Recording, Waypoint};
 
 /// A folder with a `phone.csv`.
 pub fn looks_like(dir: &Path) -> bool {
-    dir.join("phone.csv").is_file()
+    super::text::member(dir, "phone.csv").is_some()
 }
 
 pub fn read(dir: &Path) -> Result<Recording> {
-    let phone = super::csv::read(&dir.join("phone.csv"))?;
+    let phone_path = super::text::member(dir, "phone.csv")
+        .ok_or_else(|| crate::error::Error::invalid(dir, "no phone.csv (or phone.csv.gz) here"))?;
+    let phone = super::csv::read(&phone_path)?;
     let mut rec = Recording::new(dir, Format::Folder);
     rec.meta = phone.meta;
     rec.notes = phone.notes;
@@ -25,8 +27,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         d.name = "phone".into();
         rec.devices.push(d);
     }
-    let watch = dir.join("watch.csv");
-    if watch.is_file() {
+    if let Some(watch) = super::text::member(dir, "watch.csv") {
         let w = super::csv::read(&watch)?;
         for mut d in w.devices {
             d.name = "watch".into();
@@ -35,8 +36,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         rec.notes
             .extend(w.notes.into_iter().map(|n| format!("watch: {n}")));
     }
-    let steps = dir.join("truth_steps.csv");
-    if steps.is_file() {
+    if let Some(steps) = super::text::member(dir, "truth_steps.csv") {
         let t = Table::read(&steps)?;
         let c = t.need("t", "t")?;
         rec.truth.steps = Some(
@@ -46,8 +46,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
                 .collect::<Result<_>>()?,
         );
     }
-    let pos = dir.join("truth_positions.csv");
-    if pos.is_file() {
+    if let Some(pos) = super::text::member(dir, "truth_positions.csv") {
         let t = Table::read(&pos)?;
         let e = "t,x,y[,heading]";
         let (ct, cx, cy) = (t.need("t", e)?, t.need("x", e)?, t.need("y", e)?);
@@ -74,8 +73,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         }
         rec.truth.waypoints = Some(w);
     }
-    let ev = dir.join("truth_events.csv");
-    if ev.is_file() {
+    if let Some(ev) = super::text::member(dir, "truth_events.csv") {
         let (events, _) = super::events_log::read_csv(&ev)?;
         rec.truth.events = Some(events);
     }

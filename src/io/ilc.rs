@@ -84,7 +84,22 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
             continue;
         }
         fields.clear();
-        fields.extend(line.split(|&b| b == b'\t').filter(|f| !f.is_empty()));
+        fields.extend(line.split(|&b| b == b'\t'));
+        // A trailing tab is harmless; an empty field inside the record would shift every
+        // value after it into the wrong column.
+        while fields.last().is_some_and(|f| f.is_empty()) {
+            fields.pop();
+        }
+        if let Some(i) = fields.iter().position(|f| f.is_empty()) {
+            return Err(Error::parse(
+                path,
+                ln,
+                format!(
+                    "field {} is empty (two tabs in a row); every field needs a value",
+                    i + 1
+                ),
+            ));
+        }
         // Records glued together: a later field starts with TYPE_. Split them apart
         // (rare, so the common line takes the fast path).
         if !fields.iter().skip(2).any(|f| f.starts_with(b"TYPE_")) {

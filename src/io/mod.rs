@@ -55,9 +55,21 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
         Some(f) => f,
         None => detect::detect(path)?,
     };
-    let rec = (registry::reader(format).read)(path)?;
-    text::check_plausible(&rec)?;
+    let mut rec = (registry::reader(format).read)(path)?;
+    finish(&mut rec)?;
     Ok(rec)
+}
+
+/// What every reader's recording goes through: values a sensor can measure, and notes
+/// that quote the input within bounds (a 10 MB column name is not echoed).
+fn finish(rec: &mut Recording) -> Result<()> {
+    text::check_plausible(rec)?;
+    for n in &mut rec.notes {
+        if n.len() > crate::error::MAX_QUOTED {
+            *n = crate::error::bounded(n);
+        }
+    }
+    Ok(())
 }
 
 /// Reads a single-file recording already in memory (e.g. a bundled sample). `name` is used
@@ -70,8 +82,8 @@ pub fn read_bytes(name: &Path, bytes: Vec<u8>, format: Option<Format>) -> Result
     };
     match registry::reader(format).parse {
         Some(parse) => {
-            let rec = parse(name, &data)?;
-            text::check_plausible(&rec)?;
+            let mut rec = parse(name, &data)?;
+            finish(&mut rec)?;
             Ok(rec)
         }
         None => Err(Error::invalid(

@@ -74,6 +74,7 @@ pub fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
 
 pub fn read(path: &Path) -> Result<Recording> {
     let files = if path.is_dir() {
+        text::members_readable(path)?;
         files_in(path)
     } else {
         vec![path.to_path_buf()]
@@ -173,6 +174,17 @@ pub fn parse(path: &Path, data: &[u8], notes: &mut Vec<String>) -> Result<Vec<St
     let mut buf = Vec::new();
     for (n, line) in lines {
         let fields: Vec<&[u8]> = line.split(|&b| b == sep as u8).collect();
+        if fields.len() < cols.len() {
+            return Err(Error::parse(
+                path,
+                n,
+                format!(
+                    "{} fields, but the header has {} columns (a cut or short row)",
+                    fields.len(),
+                    cols.len()
+                ),
+            ));
+        }
         let num = |i: usize, what: &str, buf: &mut Vec<u8>| -> Result<Option<f64>> {
             let f = fields.get(i).copied().unwrap_or(b"").trim_ascii();
             let f = f.strip_prefix(b"\"").unwrap_or(f);
@@ -194,16 +206,31 @@ pub fn parse(path: &Path, data: &[u8], notes: &mut Vec<String>) -> Result<Vec<St
         };
         for (s, idx) in groups.iter_mut() {
             let mut v = Vec::with_capacity(3);
+            let mut empty = Vec::new();
             for &i in idx.iter() {
                 match num(i, &cols[i], &mut buf)? {
                     Some(x) => v.push(x),
-                    None => break,
+                    None => empty.push(cols[i].as_str()),
                 }
             }
+            // A sensor with no value in this row (buffers of other lengths) is left out;
+            // one with some of its values missing is a broken row.
             if v.len() == idx.len() {
                 text::push_checked(s, path, n, t, &v)?;
+            } else if !v.is_empty() {
+                return Err(Error::parse(
+                    path,
+                    n,
+                    format!("half-empty {} sample: {} empty", s.kind, empty.join(", ")),
+                ));
             }
         }
+    }
+    if !groups.is_empty() && groups.iter().all(|(s, _)| s.is_empty()) {
+        return Err(Error::invalid(
+            path,
+            "no samples: the header names sensor columns but no row follows it",
+        ));
     }
     Ok(groups
         .into_iter()

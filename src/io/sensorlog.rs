@@ -35,6 +35,7 @@ pub fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
 
 pub fn read(path: &Path) -> Result<Recording> {
     let files = if path.is_dir() {
+        text::members_readable(path)?;
         files_in(path)
     } else {
         vec![path.to_path_buf()]
@@ -75,6 +76,7 @@ pub fn parse(path: &Path, data: &[u8], name: &str) -> Result<(Device, Vec<String
         .max_by_key(|c| header.matches(*c).count())
         .unwrap_or(',');
     let cols: Vec<&str> = header.split(sep).map(|c| c.trim()).collect();
+    let ncols = cols.len();
     let find = |name: &str| cols.iter().position(|c| *c == name);
     let mut notes = Vec::new();
     struct Group {
@@ -195,6 +197,16 @@ pub fn parse(path: &Path, data: &[u8], name: &str) -> Result<(Device, Vec<String
     for (n, line) in lines {
         fields.clear();
         fields.extend(line.split(|&b| b == sep as u8));
+        if fields.len() < ncols {
+            return Err(Error::parse(
+                path,
+                n,
+                format!(
+                    "{} fields, but the header has {ncols} columns (a cut or short row)",
+                    fields.len()
+                ),
+            ));
+        }
         for g in groups.iter_mut() {
             let get = |c: usize| fields.get(c).map(|f| f.trim_ascii()).unwrap_or(b"");
             let tf = get(g.t);
@@ -205,8 +217,20 @@ pub fn parse(path: &Path, data: &[u8], name: &str) -> Result<(Device, Vec<String
             if g.stream.t.last().is_some_and(|&l| t == l) {
                 continue;
             }
-            if g.v.iter().any(|&c| get(c).is_empty()) {
+            let empty = g.v.iter().filter(|&&c| get(c).is_empty()).count();
+            if empty == g.v.len() {
                 continue;
+            }
+            if empty > 0 {
+                return Err(Error::parse(
+                    path,
+                    n,
+                    format!(
+                        "half-empty {} sample: {empty} of its {} values empty",
+                        g.stream.kind,
+                        g.v.len()
+                    ),
+                ));
             }
             let mut v: Vec<f64> = Vec::with_capacity(4);
             for &c in &g.v {

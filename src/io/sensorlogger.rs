@@ -61,9 +61,12 @@ fn files(path: &Path) -> Result<HashMap<String, Vec<u8>>> {
         let rd = std::fs::read_dir(path).map_err(|e| Error::io(path, e))?;
         for e in rd.flatten() {
             let name = e.file_name().to_string_lossy().to_lowercase();
+            // `X.csv` or `X.csv.gz` (gunzipped by content), as in every folder format.
+            let name = name.strip_suffix(".gz").unwrap_or(&name).to_string();
             if FILES.contains(&name.as_str()) {
                 let p = e.path();
-                out.insert(name, std::fs::read(&p).map_err(|e| Error::io(&p, e))?);
+                let raw = std::fs::read(&p).map_err(|e| Error::io(&p, e))?;
+                out.insert(name, super::text::decode(&p, raw)?);
             }
         }
         return Ok(out);
@@ -80,12 +83,13 @@ fn files(path: &Path) -> Result<HashMap<String, Vec<u8>>> {
             .map_err(|e| Error::invalid(path, format!("zip entry {i}: {e}")))?
             .to_string();
         let name = full.rsplit('/').next().unwrap_or("").to_lowercase();
+        let name = name.strip_suffix(".gz").unwrap_or(&name).to_string();
         if FILES.contains(&name.as_str()) {
             let mut buf = Vec::new();
             entry
                 .read_to_end(&mut buf)
                 .map_err(|e| Error::invalid(path, format!("{name} in the zip: {e}")))?;
-            out.insert(name, super::text::strip_bom(buf));
+            out.insert(name.clone(), super::text::decode(&path.join(&full), buf)?);
         }
     }
     Ok(out)
@@ -191,12 +195,15 @@ pub fn read(path: &Path) -> Result<Recording> {
         }
         out
     };
+    let mut empty = Vec::new();
     let mut push = |kind: SensorKind, cols: &[&str], s: Vec<(f64, Vec<f64>)>| {
         let mut st = Stream::new(kind, cols);
         for (t, v) in s {
             st.push(t, &v);
         }
-        if !st.is_empty() {
+        if st.is_empty() {
+            empty.push(kind);
+        } else {
             dev.streams.push(st);
         }
     };
@@ -226,6 +233,11 @@ pub fn read(path: &Path) -> Result<Recording> {
         );
     }
     rec.devices.push(dev);
+    for kind in empty {
+        rec.notes.push(format!(
+            "the {kind} file has a header but no samples (the sensor recorded nothing)"
+        ));
+    }
     Ok(rec)
 }
 

@@ -12,6 +12,17 @@ use crate::recording::{SensorKind, Stream};
 ///
 /// A truncated or corrupt gzip stream is an error (naming the line where the readable text
 /// ends), never silently shortened data. An empty file is an error too.
+/// A folder's member `name`, stored plain or gzipped: `dir/name`, else `dir/name.gz` (the
+/// content is gunzipped by its magic bytes either way). One rule for every folder format.
+pub fn member(dir: &Path, name: &str) -> Option<PathBuf> {
+    let plain = dir.join(name);
+    if plain.is_file() {
+        return Some(plain);
+    }
+    let gz = dir.join(format!("{name}.gz"));
+    gz.is_file().then_some(gz)
+}
+
 pub fn load(path: &Path) -> Result<Vec<u8>> {
     let raw = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     decode(path, raw)
@@ -144,6 +155,22 @@ pub fn csv_files_with_header(dir: &Path, header: impl Fn(&str) -> bool) -> Vec<P
         .collect();
     v.sort();
     v
+}
+
+/// Every CSV (`.csv`, `.csv.gz`) directly in `dir` can be read: a member that exists but
+/// is empty, or gzip that is cut, is an error naming it, not a sensor silently missing
+/// (sniffing with [`csv_files_with_header`] passes over such files; reading must not).
+pub fn members_readable(dir: &Path) -> Result<()> {
+    let rd = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut paths: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for p in paths {
+        let n = p.to_string_lossy().to_lowercase();
+        if p.is_file() && (n.ends_with(".csv") || n.ends_with(".csv.gz")) {
+            load(&p)?;
+        }
+    }
+    Ok(())
 }
 
 /// Lines of a byte buffer with 1-based numbers; `\r\n` endings are accepted.

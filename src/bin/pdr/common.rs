@@ -100,8 +100,8 @@ where
 /// Prints an error on stderr, with the command-line flag that helps where the library's
 /// sentence names a choice the user can make (the library does not know the flags).
 pub fn print_error(e: &Error) {
-    eprintln!("{e}");
-    let msg = e.to_string();
+    let msg = pdr::error::bounded(&e.to_string());
+    eprintln!("{msg}");
     for (says, hint) in [
         (
             "name the format",
