@@ -424,3 +424,30 @@ fn broken_folder_members_are_errors_naming_them() {
         .to_string();
     assert!(e.contains("Magnetometer.csv") && e.contains("empty"), "{e}");
 }
+
+/// Defect 11: `pdr attitude --rate` far above any sensor is an error, and a rate on Unix
+/// time stamps advances (it used to hang: t += 1/hz stopped moving at 1.6e9 s).
+#[test]
+fn output_rates_are_bounded_and_advance_on_unix_time() {
+    let rec = pdr::io::read(
+        Path::new("tests/fixtures/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz"),
+        None,
+    )
+    .unwrap();
+    let inputs = pdr::attitude::inputs(&rec, &[]).unwrap();
+    let track = pdr::attitude::estimate(&inputs, &Default::default()).unwrap();
+    assert!(track.t[0] > 1e9, "Unix time stamps");
+    let corr = pdr::attitude::north_correction(0.0);
+    for hz in [1e7, 0.0, -5.0, f64::INFINITY, f64::NAN] {
+        assert!(track.csv(&corr, false, Some(hz)).is_err(), "{hz}");
+    }
+    let t = std::time::Instant::now();
+    let text = track.csv(&corr, false, Some(10_000.0)).unwrap();
+    let span = track.t.last().unwrap() - track.t[0];
+    let rows = text.lines().count() - 1;
+    assert!(
+        (rows as f64 - span * 10_000.0).abs() < 3.0,
+        "{rows} rows over {span} s"
+    );
+    assert!(t.elapsed().as_secs_f64() < 20.0);
+}

@@ -150,6 +150,11 @@ pub fn select(rec: &Recording, calibs: &[Calibration]) -> Result<Inputs> {
     })
 }
 
+/// The highest output rate of [`AttitudeTrack::csv`] (sensors sample at most a few kHz).
+pub const MAX_RATE_HZ: f64 = 10_000.0;
+/// The most rows [`AttitudeTrack::csv`] writes at a rate (10⁸ rows: ~5 GB of text).
+pub const MAX_ROWS: f64 = 1e8;
+
 /// The attitude after each gyroscope sample (once initialised), body → ENU, magnetic north.
 #[derive(Clone, Debug, Default)]
 pub struct AttitudeTrack {
@@ -282,18 +287,30 @@ impl AttitudeTrack {
             text.push('\n');
         };
         match rate_hz {
-            Some(hz) if hz > 0.0 && hz.is_finite() => {
+            Some(hz) if hz > 0.0 && hz <= MAX_RATE_HZ => {
                 if let (Some(&t0), Some(&t1)) = (self.t.first(), self.t.last()) {
-                    let mut t = t0;
-                    while t <= t1 {
+                    let n = ((t1 - t0) * hz).floor();
+                    if n > MAX_ROWS {
+                        return Err(Error::Settings(format!(
+                            "{hz} Hz over {:.0} s is {n} rows, more than {MAX_ROWS}: lower the rate",
+                            t1 - t0
+                        )));
+                    }
+                    // t0 + k/hz, not t += 1/hz: at Unix-time magnitudes a small step would
+                    // stop advancing t.
+                    for k in 0..=n as u64 {
+                        let t = t0 + k as f64 / hz;
                         if let Some(q) = super::quat::interpolate(&self.t, &self.q, t, 0.5) {
                             row(t, q);
                         }
-                        t += 1.0 / hz;
                     }
                 }
             }
-            Some(_) => return Err(Error::Settings("the output rate must be positive".into())),
+            Some(hz) => {
+                return Err(Error::Settings(format!(
+                    "the output rate must lie between 0 and {MAX_RATE_HZ} Hz; got {hz}"
+                )));
+            }
             None => {
                 for (t, q) in self.t.iter().zip(&self.q) {
                     row(*t, *q);
