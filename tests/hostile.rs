@@ -451,3 +451,77 @@ fn output_rates_are_bounded_and_advance_on_unix_time() {
     );
     assert!(t.elapsed().as_secs_f64() < 20.0);
 }
+
+/// Defect 10: a gzip bomb (a few hundred kB that inflate to 300 MB) is refused with a
+/// message that says so, not read whole (or reported as "truncated or corrupt").
+#[test]
+fn gzip_bombs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    std::io::Write::write_all(&mut e, b"t,ax,ay,az\n").unwrap();
+    let zeros = vec![b'0'; 1 << 20];
+    for _ in 0..300 {
+        std::io::Write::write_all(&mut e, &zeros).unwrap();
+    }
+    let bomb = e.finish().unwrap();
+    assert!(bomb.len() < 2 << 20, "{} bytes", bomb.len());
+    let p = dir.path().join("bomb.csv.gz");
+    std::fs::write(&p, &bomb).unwrap();
+    let err = pdr::io::read(&p, Some(pdr::Format::Csv))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("inflates to more than 256 MB"), "{err}");
+}
+
+/// Defect 12: `-`, `/dev/stdin` and named pipes are read once, whole (they used to hang,
+/// read as empty, or be "no such file").
+#[test]
+fn standard_input_and_named_pipes_are_read() {
+    let text = "t,ax,ay,az\n0,0,0,9.8\n0.01,0,0,9.8\n0.02,0,0,9.8\n";
+    for arg in ["-", "/dev/stdin"] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pdr"))
+            .args(["info", arg, "--json"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::io::Write::write_all(&mut child.stdin.take().unwrap(), text.as_bytes()).unwrap();
+        let out = child.wait_with_output().unwrap();
+        let s = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success() && s.contains("accelerometer"),
+            "{arg}: {s}"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let f = fifo.clone();
+        let writer = std::thread::spawn(move || std::fs::write(f, text).unwrap());
+        let rec = pdr::io::read(&fifo, None).unwrap();
+        writer.join().unwrap();
+        assert_eq!(rec.stream(pdr::SensorKind::Accelerometer).unwrap().len(), 3);
+    }
+}
+
+/// Defect 13: a `;` CSV takes decimal commas (the rule in docs/formats.md); a BOM is ignored.
+#[test]
+fn semicolon_csv_with_decimal_commas_and_a_bom() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        dir.path(),
+        "eu.csv",
+        "\u{feff}t;ax;ay;az\n0;0,5;0;9,81\n0,01;0,25;0;9,8\n",
+    );
+    let rec = pdr::io::read(&p, None).unwrap();
+    let a = rec.stream(pdr::SensorKind::Accelerometer).unwrap();
+    assert_eq!(
+        (a.t.clone(), a.row(1).to_vec()),
+        (vec![0.0, 0.01], vec![0.25, 0.0, 9.8])
+    );
+    assert!(rec.notes.iter().any(|n| n.contains("decimal separator")));
+}

@@ -64,6 +64,16 @@ const GROUPS: [(SensorKind, &[&str]); 6] = [
     (SensorKind::Pressure, &["p"]),
 ];
 
+/// `f` with a decimal comma as a point when `comma` (in `scratch`), else `f` itself.
+fn decimal<'a>(f: &'a [u8], comma: bool, scratch: &'a mut Vec<u8>) -> &'a [u8] {
+    if !comma || !f.contains(&b',') {
+        return f;
+    }
+    scratch.clear();
+    scratch.extend(f.iter().map(|&b| if b == b',' { b'.' } else { b }));
+    scratch
+}
+
 /// Factor from the unit written in the header to pdr's unit for this kind.
 fn unit_scale(kind: Option<SensorKind>, unit: &str) -> Option<f64> {
     let u = unit.trim().to_lowercase().replace(' ', "");
@@ -251,6 +261,14 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
         rec.notes
             .push(format!("ignored columns: {}", ignored.join(", ")));
     }
+    // `;`-separated files are the European spreadsheet export: a comma in a number is its
+    // decimal separator (as phyphox writes them).
+    let comma = delim == b';';
+    if comma {
+        rec.notes
+            .push("semicolon-separated: a comma in a number is its decimal separator".into());
+    }
+    let mut scratch = Vec::new();
     let mut fields: Vec<&[u8]> = Vec::with_capacity(cols.len());
     let mut vals = [0f64; 4];
     for (ln, line) in lines {
@@ -270,7 +288,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                 ),
             ));
         }
-        let t = parse_f64(path, ln, fields[t_idx], "t")? * t_scale;
+        let t = parse_f64(path, ln, decimal(fields[t_idx], comma, &mut scratch), "t")? * t_scale;
         for g in groups.iter_mut() {
             let empty = g.idx.iter().filter(|&&i| fields[i].is_empty()).count();
             if empty == g.idx.len() {
@@ -287,7 +305,12 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                 ));
             }
             for (k, &i) in g.idx.iter().enumerate() {
-                vals[k] = parse_f64(path, ln, fields[i], g.names[k])? * g.scale;
+                vals[k] = parse_f64(
+                    path,
+                    ln,
+                    decimal(fields[i], comma, &mut scratch),
+                    g.names[k],
+                )? * g.scale;
             }
             push_checked(&mut g.stream, path, ln, t, &vals[..g.idx.len()])?;
         }

@@ -13,11 +13,11 @@ use crate::recording::{Recording, Waypoint};
 
 /// A folder with a `phone.csv`.
 pub fn looks_like(dir: &Path) -> bool {
-    super::text::member(dir, "phone.csv").is_some()
+    super::text::find_in(dir, "phone.csv").is_some()
 }
 
 pub fn read(dir: &Path) -> Result<Recording> {
-    let phone_path = super::text::member(dir, "phone.csv")
+    let phone_path = super::text::find_in(dir, "phone.csv")
         .ok_or_else(|| crate::error::Error::invalid(dir, "no phone.csv (or phone.csv.gz) here"))?;
     let phone = super::csv::read(&phone_path)?;
     let mut rec = Recording::new(dir, Format::Folder);
@@ -27,7 +27,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         d.name = "phone".into();
         rec.devices.push(d);
     }
-    if let Some(watch) = super::text::member(dir, "watch.csv") {
+    if let Some(watch) = super::text::find_in(dir, "watch.csv") {
         let w = super::csv::read(&watch)?;
         for mut d in w.devices {
             d.name = "watch".into();
@@ -36,7 +36,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         rec.notes
             .extend(w.notes.into_iter().map(|n| format!("watch: {n}")));
     }
-    if let Some(steps) = super::text::member(dir, "truth_steps.csv") {
+    if let Some(steps) = super::text::find_in(dir, "truth_steps.csv") {
         let t = Table::read(&steps)?;
         let c = t.need("t", "t")?;
         rec.truth.steps = Some(
@@ -46,7 +46,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
                 .collect::<Result<_>>()?,
         );
     }
-    if let Some(pos) = super::text::member(dir, "truth_positions.csv") {
+    if let Some(pos) = super::text::find_in(dir, "truth_positions.csv") {
         let t = Table::read(&pos)?;
         let e = "t,x,y[,heading]";
         let (ct, cx, cy) = (t.need("t", e)?, t.need("x", e)?, t.need("y", e)?);
@@ -73,7 +73,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
         }
         rec.truth.waypoints = Some(w);
     }
-    if let Some(ev) = super::text::member(dir, "truth_events.csv") {
+    if let Some(ev) = super::text::find_in(dir, "truth_events.csv") {
         let (events, _) = super::events_log::read_csv(&ev)?;
         rec.truth.events = Some(events);
     }

@@ -45,6 +45,19 @@ pub use crate::recording::Format;
 
 /// Reads a recording from a file or folder. `format: None` sniffs it (see [`detect`]).
 pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
+    // `-` is standard input; a pipe or a device (`/dev/stdin`, a named pipe) can be read
+    // only once, so it is read whole, then sniffed and parsed in memory (single-file
+    // formats only).
+    if path == Path::new("-") {
+        return read_stream(Path::new("<stdin>"), std::io::stdin().lock(), format);
+    }
+    if let Ok(m) = std::fs::metadata(path)
+        && !m.is_file()
+        && !m.is_dir()
+    {
+        let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        return read_stream(path, f, format);
+    }
     if !path.exists() {
         return Err(Error::io(
             path,
@@ -58,6 +71,26 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
     let mut rec = (registry::reader(format).read)(path)?;
     finish(&mut rec)?;
     Ok(rec)
+}
+
+/// A recording from a stream read to its end (standard input, a pipe), capped at
+/// [`text::MAX_INFLATED`].
+fn read_stream(name: &Path, r: impl std::io::Read, format: Option<Format>) -> Result<Recording> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    r.take(text::MAX_INFLATED as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(name, e))?;
+    if bytes.len() > text::MAX_INFLATED {
+        return Err(Error::invalid(
+            name,
+            format!(
+                "more than {} MB: pdr reads a stream whole",
+                text::MAX_INFLATED >> 20
+            ),
+        ));
+    }
+    read_bytes(name, bytes, format)
 }
 
 /// What every reader's recording goes through: values a sensor can measure, and notes

@@ -12,17 +12,6 @@ use crate::recording::{SensorKind, Stream};
 ///
 /// A truncated or corrupt gzip stream is an error (naming the line where the readable text
 /// ends), never silently shortened data. An empty file is an error too.
-/// A folder's member `name`, stored plain or gzipped: `dir/name`, else `dir/name.gz` (the
-/// content is gunzipped by its magic bytes either way). One rule for every folder format.
-pub fn member(dir: &Path, name: &str) -> Option<PathBuf> {
-    let plain = dir.join(name);
-    if plain.is_file() {
-        return Some(plain);
-    }
-    let gz = dir.join(format!("{name}.gz"));
-    gz.is_file().then_some(gz)
-}
-
 pub fn load(path: &Path) -> Result<Vec<u8>> {
     let raw = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     decode(path, raw)
@@ -89,6 +78,17 @@ pub fn decode(path: &Path, raw: Vec<u8>) -> Result<Vec<u8>> {
     decode_raw(path, raw).map(strip_bom)
 }
 
+/// The most a gzip file may inflate to: 4 GiB in all, and beyond 256 MiB at most
+/// [`MAX_RATIO`] times its compressed size (sensor text compresses 5-20:1; a bomb 1000:1).
+pub const MAX_INFLATED: usize = 4 << 30;
+pub const MAX_RATIO: usize = 200;
+
+fn max_inflated(compressed: usize) -> usize {
+    (256usize << 20)
+        .max(compressed.saturating_mul(MAX_RATIO))
+        .min(MAX_INFLATED)
+}
+
 fn decode_raw(path: &Path, raw: Vec<u8>) -> Result<Vec<u8>> {
     if raw.is_empty() {
         return Err(Error::parse(
@@ -100,13 +100,27 @@ fn decode_raw(path: &Path, raw: Vec<u8>) -> Result<Vec<u8>> {
     if raw.len() >= 2 && raw[0] == 0x1f && raw[1] == 0x8b {
         let mut out = Vec::with_capacity(raw.len() * 4);
         // MultiGzDecoder: `cat a.gz b.gz` is a valid gzip file too.
-        let mut dec = flate2::read::MultiGzDecoder::new(&raw[..]);
-        if let Err(e) = dec.read_to_end(&mut out) {
+        let dec = flate2::read::MultiGzDecoder::new(&raw[..]);
+        // A file is held whole: inflating is capped, so that a gzip bomb (megabytes that
+        // inflate to gigabytes) is an error that says so, not an exhausted memory.
+        let cap = max_inflated(raw.len());
+        if let Err(e) = dec.take(cap as u64 + 1).read_to_end(&mut out) {
             let line = memchr::memchr_iter(b'\n', &out).count() + 1;
             return Err(Error::parse(
                 path,
                 line,
                 format!("the gzip data is truncated or corrupt ({e}); the text stops here"),
+            ));
+        }
+        if out.len() > cap {
+            return Err(Error::invalid(
+                path,
+                format!(
+                    "inflates to more than {} MB from {} kB (over {MAX_RATIO}:1, or above {} MB in all): not a recording pdr reads whole; split it",
+                    cap >> 20,
+                    raw.len() >> 10,
+                    MAX_INFLATED >> 20
+                ),
             ));
         }
         if out.is_empty() {
