@@ -205,6 +205,9 @@ pub struct Waypoint {
     pub t: f64,
     pub x: f64,
     pub y: f64,
+    /// The floor the point is on, where the recording says (0 ground, negative below).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<i32>,
 }
 
 /// A reference attitude (body to East-North-Up, Hamilton, scalar first) and optionally
@@ -229,10 +232,11 @@ pub enum Format {
     Sensorlog,
     Phyphox,
     Sensorlogger,
+    Ipin,
 }
 
 impl Format {
-    pub const ALL: [Format; 9] = [
+    pub const ALL: [Format; 10] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
@@ -242,6 +246,7 @@ impl Format {
         Format::Sensorlog,
         Format::Phyphox,
         Format::Sensorlogger,
+        Format::Ipin,
     ];
 
     pub fn name(self) -> &'static str {
@@ -255,6 +260,7 @@ impl Format {
             Format::Sensorlog => "sensorlog",
             Format::Phyphox => "phyphox",
             Format::Sensorlogger => "sensorlogger",
+            Format::Ipin => "ipin",
         }
     }
 }

@@ -197,7 +197,7 @@ def _stream_list(streams: Mapping[str, Tuple[Any, Any]]):
 
 def read(path: PathLike, format: Optional[str] = None) -> Recording:
     """Reads a recording (file or folder) with pdr's readers. ``format`` None sniffs it
-    (oxford, sle, senslogs, ilc, csv, folder, sensorlog, phyphox, sensorlogger). Raises
+    (oxford, sle, senslogs, ilc, ipin, csv, folder, sensorlog, phyphox, sensorlogger). Raises
     ``ReadError`` (cannot open), ``BadInput`` (with ``path`` and ``line``)."""
     return Recording(_pdr.read(os.fspath(path), format))
 

@@ -225,6 +225,7 @@ pub fn from_arrays(
                     t: r[0],
                     x: r[1],
                     y: r[2],
+                    floor: None,
                 })
                 .collect(),
         );

@@ -58,6 +58,7 @@ pub fn read(dir: &Path) -> Result<Recording> {
                     t: t.f64(*n, f, ct, "t")?,
                     x: t.f64(*n, f, cx, "x")?,
                     y: t.f64(*n, f, cy, "y")?,
+                    floor: None,
                 })
             })
             .collect::<Result<_>>()?;

@@ -267,6 +267,7 @@ fn record(
             t,
             x: parse_f64(path, ln, values[0], "waypoint x")?,
             y: parse_f64(path, ln, values[1], "waypoint y")?,
+            floor: None,
         });
         return Ok(());
     }

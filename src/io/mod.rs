@@ -22,6 +22,7 @@ pub mod events_log;
 mod find;
 pub mod folder;
 pub mod ilc;
+pub mod ipin;
 pub mod oxford;
 pub mod phyphox;
 pub mod registry;

@@ -4,7 +4,9 @@
 
 use std::path::Path;
 
-use super::{Format, csv, folder, ilc, oxford, phyphox, senslogs, sensorlog, sensorlogger, sle};
+use super::{
+    Format, csv, folder, ilc, ipin, oxford, phyphox, senslogs, sensorlog, sensorlogger, sle,
+};
 use crate::error::Result;
 use crate::recording::{Device, Recording};
 
@@ -25,7 +27,7 @@ pub struct Reader {
 }
 
 /// The registry, in the order sniffing tries the formats (the more specific first).
-pub const READERS: [Reader; 9] = [
+pub const READERS: [Reader; 10] = [
     Reader {
         format: Format::Oxford,
         sniff_dir: Some(oxford::looks_like),
@@ -74,6 +76,13 @@ pub const READERS: [Reader; 9] = [
         sniff_head: Some(sle::sniff),
         read: sle::read,
         parse: Some(sle::parse),
+    },
+    Reader {
+        format: Format::Ipin,
+        sniff_dir: None,
+        sniff_head: Some(ipin::sniff),
+        read: ipin::read,
+        parse: Some(ipin::parse),
     },
     Reader {
         format: Format::Ilc,

@@ -202,7 +202,12 @@ pub fn positions_as_waypoints(gt: &[PoseSample], every_s: f64) -> Vec<crate::rec
             continue;
         }
         if out.last().is_none_or(|w| s.t >= w.t + every_s) {
-            out.push(crate::recording::Waypoint { t: s.t, x, y });
+            out.push(crate::recording::Waypoint {
+                t: s.t,
+                x,
+                y,
+                floor: None,
+            });
         }
     }
     out

@@ -320,7 +320,7 @@ pub fn implausible(kind: SensorKind, t: f64, values: &[f64]) -> Option<String> {
 }
 
 /// Every sample of every stream of `rec` within [`bound`] (for readers that build streams
-/// without [`push_checked`]); the error names the stream and the sample's time.
+/// without `push_checked`); the error names the stream and the sample's time.
 pub fn check_plausible(rec: &crate::recording::Recording) -> Result<()> {
     for d in &rec.devices {
         for s in &d.streams {

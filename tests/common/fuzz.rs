@@ -283,6 +283,25 @@ pub fn seeds(fixtures: &Path) -> Vec<Seed> {
         folder: false,
         files: vec![("walk.json".into(), sle.into_bytes())],
     });
+    let ipin = format!(
+        "% LogFile created by the 'GetSensorData' App for Android.\n% Manufacturer: \tsamsung\n% Model: \tSM-A520F\n%\n{}POSI;0.50;1;49.4441000;11.0851000;0;0\nPOSI;2.90;2;49.4441200;11.0851300;0;0\n",
+        walk_rows(300, |t, a| format!(
+            "ACCE;{t:.4};{:.4};{:.4};0.1;{:.4};3\nGYRO;{t:.4};{:.4};0.01;{:.4};0.02;3\nMAGN;{t:.4};{:.4};20.5;1.2;-40.1;0\nAHRS;{t:.4};{:.4};10.0;1.0;-16.5;0.42;0.03;-0.08;3\n",
+            t + 1000.0,
+            0.3 * a,
+            9.81 + a,
+            t + 1000.0,
+            0.2 * a,
+            t + 1000.0,
+            t + 1000.0
+        ))
+    );
+    out.push(Seed {
+        name: "ipin",
+        format: Some(pdr::Format::Ipin),
+        folder: false,
+        files: vec![("log.txt".into(), ipin.into_bytes())],
+    });
     // Maps: a vector plan (metres) with its spec, and a raster spec with its image.
     let gj = br#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":{"type":"MultiPolygon","coordinates":[[[[0,0],[20,0],[20,10],[0,10],[0,0]]]]}},{"type":"Feature","properties":{"name":"shop"},"geometry":{"type":"Polygon","coordinates":[[[2,2],[5,2],[5,5],[2,5],[2,2]]]}}]}"#;
     out.push(Seed {

@@ -1,0 +1,44 @@
+//! The IPIN 2023 logfiles of `../shared/data/ipin2023` (issue 13): pdr reads them directly,
+//! with the POSI waypoints in metres and their floors, and evaluates them.
+
+mod common;
+
+#[test]
+#[ignore = "needs the data sets: ../shared/data/ipin2023"]
+fn the_ipin_trials_read_and_evaluate() {
+    let dir = common::data().join("ipin2023/trials");
+    let paths = pdr::io::find_recordings(std::slice::from_ref(&dir)).unwrap();
+    assert_eq!(paths.len(), 25);
+    for p in &paths {
+        let rec = pdr::io::read(p, None).unwrap();
+        assert_eq!(rec.format, pdr::Format::Ipin);
+        let w = rec.truth.waypoints.as_ref().unwrap();
+        assert!(
+            w.len() >= 10 && w.iter().all(|w| w.floor.is_some()),
+            "{}",
+            rec.name
+        );
+        // The walks stay within a museum: under 200 m from the first point.
+        assert!(w.iter().all(|w| w.x.hypot(w.y) < 200.0), "{}", rec.name);
+        for k in [
+            "accelerometer",
+            "gyroscope",
+            "magnetometer",
+            "rotation_vector",
+            "pressure",
+        ] {
+            let s = rec.stream(pdr::SensorKind::from_name(k).unwrap()).unwrap();
+            assert!(s.len() > 1000 || k == "pressure", "{} {k}", rec.name);
+        }
+        let model = rec.devices[0].model.as_deref().unwrap_or("");
+        assert!(
+            model.contains("SM-A520F") || model.contains("SM-G930F"),
+            "{model}"
+        );
+    }
+    let r = common::pdr(&["eval", "track", dir.to_str().unwrap(), "--no-map", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(v["recordings"].as_array().unwrap().len(), 25);
+    assert!(v["pooled"]["shs"]["all"]["n"].as_u64().unwrap() > 300);
+}
