@@ -144,7 +144,8 @@ impl StepsAndHeadings {
         let mut track = vec![first];
         let mut smoothed = vec![first];
         let mut snapshots = Vec::new();
-        for s in &self.steps {
+        // Steps before the start do not move the estimate (as in the tracker).
+        for s in self.steps.iter().filter(|s| s.t >= input.t0) {
             if let Some(p) = f.step(s) {
                 track.push(p);
                 if input.snapshot > 0 {

@@ -438,6 +438,11 @@ impl Tracker {
     /// One step through dead reckoning and the filter (thesis eq. 2-1 for the former).
     fn advance(&mut self, s: &Step, out: &mut Vec<Update>) {
         let t0 = self.t0.unwrap_or(0.0);
+        // The walk starts at t0 (a waypoint's time, or the user's): a step before it does
+        // not move the estimate (e.g. calibration waving before the start).
+        if s.t < t0 {
+            return;
+        }
         if let Some(h) = s.heading {
             self.shs[2] = h;
         }

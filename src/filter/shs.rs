@@ -13,7 +13,8 @@ pub fn dead_reckon(start: [f64; 2], t0: f64, steps: &[Step]) -> Vec<Pose> {
     let (mut x, mut y) = (start[0], start[1]);
     let mut heading = steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
     out.push(Pose::new(t0, x, y, heading));
-    for s in steps {
+    // Steps before the start do not move the estimate.
+    for s in steps.iter().filter(|s| s.t >= t0) {
         if let Some(h) = s.heading {
             heading = h;
         }
