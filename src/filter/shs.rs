@@ -60,6 +60,23 @@ mod tests {
     }
 
     #[test]
+    fn steps_before_the_start_do_not_move_it() {
+        // Calibration waving before the first waypoint: its "steps" are not the walk.
+        let steps = [
+            step(-5.0, Some(0.7), Some(1.0)),
+            step(-4.5, Some(0.7), Some(2.0)),
+            step(0.5, Some(0.7), Some(0.0)),
+        ];
+        let p = dead_reckon([1.0, 2.0], 0.0, &steps);
+        assert_eq!(p.len(), 2);
+        assert!(
+            (p[1].x - 1.0).abs() < 1e-12 && (p[1].y - 2.7).abs() < 1e-12,
+            "{:?}",
+            p[1]
+        );
+    }
+
+    #[test]
     fn steps_without_length_or_heading() {
         let steps = [
             step(1.0, None, Some(std::f64::consts::FRAC_PI_2)),
