@@ -227,6 +227,11 @@ pub struct TrackRun {
 /// Steps, headings, the step-and-heading trajectory and, on `map`, the particle filter
 /// with the job's events.
 pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Result<TrackRun> {
+    if map.is_none() && job.start == StartSpec::Anywhere {
+        return Err(Error::Settings(
+            "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
+        ));
+    }
     let start = job.start.resolve(rec)?;
     let mut warnings = Vec::new();
     if let Some(map) = &map {

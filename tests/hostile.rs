@@ -525,3 +525,22 @@ fn semicolon_csv_with_decimal_commas_and_a_bom() {
     );
     assert!(rec.notes.iter().any(|n| n.contains("decimal separator")));
 }
+
+/// `--start anywhere --no-map` is an error, not a silent start at 0,0.
+#[test]
+fn a_start_anywhere_without_a_map_is_an_error() {
+    let rec = pdr::io::read(
+        Path::new("tests/fixtures/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz"),
+        None,
+    )
+    .unwrap();
+    let job = pdr::pipeline::TrackJob {
+        start: pdr::filter::StartSpec::Anywhere,
+        ..Default::default()
+    };
+    let e = pdr::pipeline::track(&rec, &job, None)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs a map"), "{e}");
+}
