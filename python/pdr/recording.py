@@ -64,13 +64,15 @@ class Device:
 
 class Truth:
     """Ground truth where the recording has it (None otherwise): ``steps`` (N,) instants,
-    ``waypoints`` (N, 3) rows of t, x, y (m, the map's frame), ``orientation`` (t (N,),
+    ``waypoints`` (N, 3) rows of t, x, y (m, the map's frame) and ``waypoint_floors`` (N,)
+    (NaN where the recording does not say), ``orientation`` (t (N,),
     q (N, 4) w, x, y, z body → ENU), ``distance_m``, ``events`` [(t, kind, confidence,
     device)]."""
 
     def __init__(self, d: Mapping[str, Any]):
         self.steps: Optional[np.ndarray] = d["steps"]
         self.waypoints: Optional[np.ndarray] = d["waypoints"]
+        self.waypoint_floors: Optional[np.ndarray] = d["waypoint_floors"]
         self.orientation: Optional[Tuple[np.ndarray, np.ndarray]] = d["orientation"]
         self.distance_m: Optional[float] = d["distance_m"]
         self.events: Optional[List[Tuple[float, str, float, Optional[str]]]] = d["events"]

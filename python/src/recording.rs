@@ -87,6 +87,17 @@ impl Recording {
                 .map(|w| mat(py, w.iter().flat_map(|w| [w.t, w.x, w.y]).collect(), 3)),
         )?;
         d.set_item(
+            "waypoint_floors",
+            t.waypoints.as_ref().map(|w| {
+                vec1(
+                    py,
+                    w.iter()
+                        .map(|w| w.floor.map_or(f64::NAN, f64::from))
+                        .collect(),
+                )
+            }),
+        )?;
+        d.set_item(
             "orientation",
             t.orientation.as_ref().map(|o| {
                 (

@@ -80,3 +80,19 @@ def test_missing_sensor_is_its_own_exception():
 def test_find_recordings_in_a_folder():
     found = pdr.find_recordings(FIXTURES / "ilc" / "site1")
     assert len(found) == 3 and all(p.endswith(".txt.gz") for p in found)
+
+
+def test_ipin_logfile_waypoints_in_metres_with_floors(tmp_path):
+    p = tmp_path / "log.txt"
+    p.write_text(
+        "% LogFile created by the 'GetSensorData' App for Android.\n% Model: \tSM-A520F\n"
+        + "".join(f"ACCE;{0.02 * i:.3f};{100 + 0.02 * i:.3f};0.1;0.2;9.8;3\n" for i in range(50))
+        + "POSI;0.10;1;49.4441000;11.0851000;0;0\nPOSI;0.90;2;49.4441900;11.0852000;-2;0\n",
+        encoding="latin-1",
+    )
+    rec = pdr.read(p)
+    assert rec.format == "ipin" and rec.devices[0].model == "SM-A520F"
+    wp = rec.truth.waypoints
+    assert wp[0].tolist() == [0.1, 0.0, 0.0]
+    assert abs(wp[1, 1] - 7.244) < 0.01 and abs(wp[1, 2] - 10.019) < 0.01
+    assert rec.truth.waypoint_floors.tolist() == [0.0, -2.0]
