@@ -14,6 +14,15 @@ use crate::errors::OrPy;
 use crate::recording::format_of;
 use crate::track::{MAPS, job};
 
+/// `f` on a pool of `threads` threads (0: every core).
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> pdr::Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| pdr::Error::Settings(format!("cannot start {threads} threads: {e}")))?;
+    Ok(pool.install(f))
+}
+
 /// One recording scored against its waypoints, as `pdr eval track` scores it.
 fn score(
     path: &std::path::Path,
@@ -48,16 +57,12 @@ pub fn evaluate_track(
     let format = format_of(format)?;
     py.detach(|| -> pdr::Result<String> {
         let paths = pdr::io::find_recordings(&paths)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| pdr::Error::Settings(format!("cannot start {threads} threads: {e}")))?;
-        let results: Vec<pdr::Result<RecordingScore>> = pool.install(|| {
+        let results: Vec<pdr::Result<RecordingScore>> = on_threads(threads, || {
             paths
                 .par_iter()
                 .map(|p| score(p, format, map.as_deref(), &job))
                 .collect()
-        });
+        })?;
         let (rows, failures) = partition(&paths, results);
         Ok(report_json(&rows, &Failure::all(&failures)).to_string())
     })
@@ -140,19 +145,15 @@ pub fn evaluate_steps(
     }
     py.detach(|| -> pdr::Result<String> {
         let paths = pdr::io::find_recordings(&paths)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| pdr::Error::Settings(format!("cannot start {threads} threads: {e}")))?;
-        let results = pool.install(|| {
+        let results = on_threads(threads, || {
             paths
                 .par_iter()
                 .map(|p| {
                     let rec = pdr::io::read(p, format)?;
                     pdr::eval::steps::score_recording(&rec, &s.steps, tolerance_s, debounce_s)
                 })
-                .collect()
-        });
+                .collect::<Vec<_>>()
+        })?;
         let (rows, failures) = partition(&paths, results);
         Ok(pdr::eval::steps::report_json(
             &rows,
