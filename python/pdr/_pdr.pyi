@@ -79,6 +79,7 @@ def track(
     events: Optional[str] = None,
     height_m: Optional[float] = None,
     landmarks: Optional[str] = None,
+    event_list: Optional[Sequence[Tuple[float, str, float]]] = None,
 ) -> Dict[str, Any]: ...
 
 class Tracker:

@@ -146,7 +146,7 @@ def track(
     seed: Optional[int] = None,
     particles: Optional[int] = None,
     smoothing: Optional[Union[str, int]] = None,
-    events: Optional[str] = None,
+    events: Union[None, str, Sequence[Tuple[Any, ...]]] = None,
     height_m: Optional[float] = None,
     landmarks: Optional[PathLike] = None,
 ) -> TrackResult:
@@ -155,17 +155,23 @@ def track(
     ILC trace's own floor) the particle filter. ``start``: ``first-waypoint``, ``(x, y)``,
     ``(x, y, heading_deg)`` (or as a string ``"x,y"``) or ``anywhere``. ``seed``, ``particles`` and ``smoothing``
     (``"off"``, ``"all"`` or a lag in steps) set those ``[filter]`` keys; ``events``:
-    ``"detect"``, ``"truth"`` or a CSV log. The GIL is released while it runs."""
+    ``"detect"``, ``"truth"``, a CSV log, or your own list of ``(t, kind)`` or
+    ``(t, kind, confidence)`` (e.g. ``[(12.3, "door")]``, t on the recording's clock). The GIL is released while it runs."""
     if isinstance(smoothing, int):
         smoothing = {"lag": smoothing}
     pre, over = native(settings, seed=seed, particles=particles, smoothing=smoothing)
+    event_list = None
+    if events is not None and not isinstance(events, (str, os.PathLike)):
+        event_list = [(float(e[0]), str(e[1]), float(e[2]) if len(e) > 2 else 1.0) for e in events]
+        events = None
     d = _pdr.track(
         recording._native,
         _map_arg(map),
         _start_arg(start),
         pre,
         over,
-        events=events,
+        events=None if events is None else os.fspath(events),
+        event_list=event_list,
         height_m=height_m,
         landmarks=None if landmarks is None else os.fspath(landmarks),
     )

@@ -147,7 +147,7 @@ pub fn trajectory<'py>(py: Python<'py>, poses: &[pdr::Pose]) -> PyResult<Bound<'
 
 /// The whole chain on a recording, as `pdr track` runs it.
 #[pyfunction]
-#[pyo3(signature = (rec, map, start, preset, overrides, events=None, height_m=None, landmarks=None))]
+#[pyo3(signature = (rec, map, start, preset, overrides, events=None, height_m=None, landmarks=None, event_list=None))]
 pub fn track<'py>(
     py: Python<'py>,
     rec: &Recording,
@@ -158,8 +158,23 @@ pub fn track<'py>(
     events: Option<&str>,
     height_m: Option<f64>,
     landmarks: Option<PathBuf>,
+    event_list: Option<Vec<(f64, String, f64)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let job = job(preset, overrides, false, start, events, height_m, landmarks).or_py()?;
+    let mut job = job(preset, overrides, false, start, events, height_m, landmarks).or_py()?;
+    if let Some(list) = event_list {
+        // The caller's own events (t on the recording's clock, kind, confidence 0..1).
+        let mut ev = Vec::with_capacity(list.len());
+        for (t, kind, c) in list {
+            if !t.is_finite() || !(0.0..=1.0).contains(&c) || kind.trim().is_empty() {
+                return Err(bad_array(format!(
+                    "an event is (t, kind[, confidence 0..1]) with a finite t; got ({t}, {kind:?}, {c})"
+                )));
+            }
+            ev.push(pdr::Event::new(t, kind.trim(), c));
+        }
+        ev.sort_by(|a, b| a.t.total_cmp(&b.t));
+        job.events = pdr::events::EventSource::Log(ev);
+    }
     let r = rec.rec.clone();
     let map = map_arg(&r, map)?;
     let run = py.detach(|| pipeline::track(&r, &job, map)).or_py()?;

@@ -81,6 +81,12 @@ def test_simulated_walk_with_true_door_events(tmp_path):
     e_doors = errors_at_waypoints(doors.filter, wp).mean()
     assert e_doors < 3.0, e_doors
     assert e_doors <= errors_at_waypoints(plain.filter, wp).mean() + 0.5
+    # The same true doors given as a Python list: the same run.
+    mine = [(t, kind) for t, kind, _, _ in rec.truth.events if kind == "door"]
+    listed = pdr.track(rec, map="auto", particles=1000, events=mine)
+    np.testing.assert_array_equal(listed.filter.x, doors.filter.x)
+    with pytest.raises(pdr.InvalidArray):
+        pdr.track(rec, map="auto", events=[(float("nan"), "door")])
 
 
 def test_evaluate_track_equals_the_cli_json(cli):
