@@ -102,7 +102,13 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
         while fields.last().is_some_and(|f| f.is_empty()) {
             fields.pop();
         }
-        let ty = fields[0];
+        let Some(&ty) = fields.first() else {
+            return Err(Error::parse(
+                path,
+                ln,
+                "a record without its type (ACCE, GYRO, ...): only separators",
+            ));
+        };
         let (stream, n) = match ty {
             b"ACCE" => (&mut acc, 3),
             b"GYRO" => (&mut gyr, 3),
@@ -303,6 +309,14 @@ POSI;70.5;2;49.4441900;11.0852000;-2;0\n";
             .unwrap_err()
             .to_string();
         assert!(e.contains("t.txt:14:") && e.contains("not on Earth"), "{e}");
+        let bad = SAMPLE.replace("SOUN;0.0676;3093.40;0.09441;73.48", ";;;");
+        let e = parse(Path::new("t.txt"), bad.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.txt:10:") && e.contains("without its type"),
+            "{e}"
+        );
         let bad = SAMPLE.replace("GYRO;0.0536", "GYRO;x");
         let e = parse(Path::new("t.txt"), bad.as_bytes())
             .unwrap_err()
