@@ -73,6 +73,7 @@ fn infinite_sizes_and_maps_without_a_free_cell_are_errors() {
         "width_m = -3",
         "width_m = 1e300",
         "height_m = nan",
+        "width_m = 2e-320",
     ] {
         let spec = write(
             dir.path(),

@@ -80,14 +80,18 @@ pub const MAX_CELLS: f64 = 1e8;
 /// mistake, e.g. degrees or millimetres).
 pub const MAX_SIDE_M: f64 = 100_000.0;
 
-/// A floor's size in metres: finite, positive and at most [`MAX_SIDE_M`].
+/// The smallest floor side, metres (a smaller one is a unit mistake, and a subnormal one
+/// would make cells of size 0).
+pub const MIN_SIDE_M: f64 = 0.01;
+
+/// A floor's size in metres: finite, from [`MIN_SIDE_M`] to [`MAX_SIDE_M`].
 pub fn check_extent(path: &Path, width_m: f64, height_m: f64) -> Result<()> {
     for (what, v) in [("width", width_m), ("height", height_m)] {
-        if !(v.is_finite() && v > 0.0 && v <= MAX_SIDE_M) {
+        if !(MIN_SIDE_M..=MAX_SIDE_M).contains(&v) {
             return Err(Error::invalid(
                 path,
                 format!(
-                    "the floor's {what} is {v} m; it must be a positive number of metres up to {MAX_SIDE_M}"
+                    "the floor's {what} is {v} m; it must be a positive number of metres from {MIN_SIDE_M} to {MAX_SIDE_M}"
                 ),
             ));
         }
