@@ -378,11 +378,8 @@ where
             e.message().to_string(),
         )
     })?;
-    // Merged as JSON, which (unlike TOML) keeps the base's `None`s as nulls.
-    let mut merged = serde_json::to_value(&base).map_err(|e| Error::Settings(e.to_string()))?;
     let over = serde_json::to_value(&over).map_err(|e| Error::Settings(e.to_string()))?;
-    merge(&mut merged, over);
-    serde_json::from_value(merged).map_err(|e| {
+    merged(base, over)?.map_err(|e| {
         // The merged value has no spans: point at the line of the key the message names.
         let msg = e.to_string();
         let key = msg.split('`').nth(1).unwrap_or("");
@@ -414,9 +411,19 @@ pub fn overlay_json<T>(base: T, over: serde_json::Value) -> Result<T>
 where
     T: Serialize + serde::de::DeserializeOwned,
 {
-    let mut merged = serde_json::to_value(&base).map_err(|e| Error::Settings(e.to_string()))?;
-    merge(&mut merged, over);
-    serde_json::from_value(merged).map_err(|e| Error::Settings(format!("bad settings: {e}")))
+    merged(base, over)?.map_err(|e| Error::Settings(format!("bad settings: {e}")))
+}
+
+/// `base` with `over` merged on top, as JSON (which, unlike TOML, keeps the base's `None`s
+/// as nulls); the outer error is a base that does not serialise, the inner a merged value
+/// that does not deserialise (for the caller to word).
+fn merged<T>(base: T, over: serde_json::Value) -> Result<std::result::Result<T, serde_json::Error>>
+where
+    T: Serialize + serde::de::DeserializeOwned,
+{
+    let mut m = serde_json::to_value(&base).map_err(|e| Error::Settings(e.to_string()))?;
+    merge(&mut m, over);
+    Ok(serde_json::from_value(m))
 }
 
 /// Tables merge key by key; anything else replaces.
