@@ -27,6 +27,14 @@ pub struct StepsAndHeadings {
     /// The attitude the headings came from (body → map-north ENU), for reports.
     pub attitude_t: Vec<f64>,
     pub attitude_q: Vec<UnitQuaternion<f64>>,
+    /// The headings are relative to the start (six-axis attitude, no magnetometer).
+    pub relative_heading: bool,
+}
+
+/// Whether a recording has a magnetometer stream (calibrated or not).
+pub fn has_magnetometer(rec: &Recording) -> bool {
+    rec.stream(SensorKind::Magnetometer).is_some()
+        || rec.stream(SensorKind::MagnetometerUncalibrated).is_some()
 }
 
 /// The tracker's setup for a recording: `o`, and what the recording says about its walker
@@ -37,6 +45,7 @@ pub fn setup_for(rec: &Recording, o: &Options) -> TrackerSetup {
         height_m: rec.meta.person_height_m,
         person: rec.meta.extra.get("person").cloned(),
         carrying_mode: rec.meta.carrying_mode.clone(),
+        six_axis: !has_magnetometer(rec),
         ..Default::default()
     }
 }
@@ -104,6 +113,7 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
         notes,
         attitude_t: Vec::new(),
         attitude_q: Vec::new(),
+        relative_heading: tracker.relative_heading(),
     };
     for u in updates {
         match u {
@@ -124,13 +134,40 @@ impl StepsAndHeadings {
         dead_reckon(start, t0, &self.steps)
     }
 
+    /// [`Self::dead_reckon`] from a resolved start: with relative headings (six-axis) and a
+    /// start heading, the path is turned so that it leaves in that direction.
+    pub fn dead_reckon_from(&self, start: &ResolvedStart) -> Vec<Pose> {
+        let crate::filter::Start::Pose(_, h) = start.filter else {
+            return self.dead_reckon(start.point, start.t0);
+        };
+        if !self.relative_heading {
+            return self.dead_reckon(start.point, start.t0);
+        }
+        // The first heading, as the filter and the tracker take it.
+        let first = self.steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
+        let turned: Vec<Step> = self
+            .steps
+            .iter()
+            .map(|s| Step {
+                heading: s.heading.map(|x| x + h - first),
+                ..*s
+            })
+            .collect();
+        dead_reckon(start.point, start.t0, &turned)
+    }
+
     /// The map-aided particle filter over these steps: its estimate after each step and,
     /// when `pf.smoothing` asks for one, the smoothed trajectory. `events` (in time order)
     /// reweight the cloud by the `landmarks` of their type when they happen.
     pub fn filter(&self, input: &FilterInput) -> Result<FilterRun> {
         let first_heading = self.steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
+        let pf = if self.relative_heading {
+            input.pf.clone().with_unknown_heading()
+        } else {
+            input.pf.clone()
+        };
         let (f, first) = MapFilter::new(
-            input.pf.clone(),
+            pf,
             &input.start,
             input.t0,
             first_heading,
@@ -242,7 +279,7 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
         warnings.extend(floor_mismatch(rec, map));
     }
     let sh = steps_and_headings(rec, &job.options)?;
-    let shs = sh.dead_reckon(start.point, start.t0);
+    let shs = sh.dead_reckon_from(&start);
     let events = job
         .events
         .events_for(rec, &sh.steps, &job.options.settings.events)?;

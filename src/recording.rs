@@ -92,6 +92,22 @@ impl SensorKind {
     pub fn from_name(s: &str) -> Option<SensorKind> {
         SensorKind::ALL.into_iter().find(|k| k.name() == s)
     }
+
+    /// The kinds a sensor name stands for when a user asks to leave a sensor out: a family
+    /// (`magnetometer` or `mag`: calibrated and uncalibrated; `gyroscope`/`gyro`,
+    /// `accelerometer`/`acc`, `barometer` for pressure) or any one kind by its name.
+    pub fn family(s: &str) -> Option<Vec<SensorKind>> {
+        use SensorKind::*;
+        Some(match s {
+            "magnetometer" | "mag" => vec![Magnetometer, MagnetometerUncalibrated],
+            "gyroscope" | "gyro" => vec![Gyroscope, GyroscopeUncalibrated],
+            "accelerometer" | "acc" => {
+                vec![Accelerometer, AccelerometerUncalibrated, LinearAcceleration]
+            }
+            "barometer" => vec![Pressure],
+            other => vec![SensorKind::from_name(other)?],
+        })
+    }
 }
 
 impl fmt::Display for SensorKind {
@@ -376,6 +392,26 @@ impl Recording {
     /// The first stream of this kind on any device (the phone comes first).
     pub fn stream(&self, kind: SensorKind) -> Option<&Stream> {
         self.devices.iter().find_map(|d| d.stream(kind))
+    }
+
+    /// Drops every stream of these kinds from every device (to run a nine-axis recording as
+    /// a six-axis one, say) and notes what went; returns how many streams were dropped.
+    pub fn ignore(&mut self, kinds: &[SensorKind]) -> usize {
+        let mut gone = Vec::new();
+        for d in &mut self.devices {
+            d.streams.retain(|s| {
+                let drop = kinds.contains(&s.kind);
+                if drop {
+                    gone.push(format!("{} {}", d.name, s.kind.name()));
+                }
+                !drop
+            });
+        }
+        if !gone.is_empty() {
+            self.notes
+                .push(format!("ignored as asked: {}", gone.join(", ")));
+        }
+        gone.len()
     }
 
     /// Like [`Recording::stream`], but a missing stream is an error that names the sensor

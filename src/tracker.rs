@@ -94,6 +94,10 @@ pub struct TrackerSetup {
     pub map: Option<MapSetup>,
     /// Emit [`Update::Attitude`] after every gyroscope sample.
     pub attitude_updates: bool,
+    /// No magnetometer samples will come: the attitude starts from gravity alone, its
+    /// heading relative to the start, and the particle filter learns the heading offset
+    /// from the walls (uniform at first, unless the start gives a heading).
+    pub six_axis: bool,
     /// Emit [`Update::Particles`] with up to this many particles per step (0: none).
     pub snapshot: usize,
 }
@@ -127,6 +131,9 @@ pub struct Tracker {
     started: bool,
     events: Vec<Event>,
     shs: [f64; 3],
+    /// Added to every heading of the step-and-heading path: with relative headings and a
+    /// start heading, the turn from the one to the other.
+    shs_offset: f64,
     t0: Option<f64>,
     filter: Option<MapFilter>,
     notes: Vec<String>,
@@ -151,8 +158,14 @@ impl Tracker {
             HeadingSource::Ekf => Some(attitude::run::Filter::new(&s.attitude)?),
             HeadingSource::RotationVector => None,
         };
+        let mut attitude = attitude;
+        if setup.six_axis
+            && let Some(f) = &mut attitude
+        {
+            f.six_axis();
+        }
         let expected = match s.heading.source {
-            HeadingSource::Ekf => [true, true, true, false],
+            HeadingSource::Ekf => [true, true, !setup.six_axis, false],
             HeadingSource::RotationVector => [false, true, false, true],
         };
         let find = |k: SensorKind| o.calibs.iter().find(|c| c.sensor == k).cloned();
@@ -176,6 +189,7 @@ impl Tracker {
             started: false,
             events: Vec::new(),
             shs: [0.0; 3],
+            shs_offset: 0.0,
             t0: setup.start.map(|s| s.t0),
             filter: None,
             notes: Vec::new(),
@@ -225,6 +239,12 @@ impl Tracker {
     /// The particle filter's summary so far (`None` without a map, or before its start).
     pub fn filter_summary(&self) -> Option<FilterSummary> {
         self.filter.as_ref().map(|f| f.summary())
+    }
+
+    /// Whether the headings are relative to the start (a six-axis attitude): the particle
+    /// filter's heading offset is then unknown.
+    pub fn relative_heading(&self) -> bool {
+        self.setup.six_axis && self.setup.options.settings.heading.source == HeadingSource::Ekf
     }
 
     /// Which streams were used and how (for reports).
@@ -391,12 +411,17 @@ impl Tracker {
             Some(r) => (r.point, r.filter),
             None => ([0.0, 0.0], Start::Point([0.0, 0.0])),
         };
-        self.shs = [point[0], point[1], first_heading];
+        if let Start::Pose(_, h) = filter_start
+            && self.relative_heading()
+        {
+            self.shs_offset = h - first_heading;
+        }
+        self.shs = [point[0], point[1], first_heading + self.shs_offset];
         out.push(Update::DeadReckoned(Pose::new(
             t0,
             point[0],
             point[1],
-            first_heading,
+            self.shs[2],
         )));
         if let Some(m) = &self.setup.map {
             let landmarks = m
@@ -406,7 +431,10 @@ impl Tracker {
                 .chain(&m.extra_landmarks)
                 .cloned()
                 .collect();
-            let pf = self.setup.options.settings.filter.clone();
+            let mut pf = self.setup.options.settings.filter.clone();
+            if self.relative_heading() {
+                pf = pf.with_unknown_heading();
+            }
             let smoothing = pf.smoothing;
             match MapFilter::new(
                 pf,
@@ -444,7 +472,7 @@ impl Tracker {
             return;
         }
         if let Some(h) = s.heading {
-            self.shs[2] = h;
+            self.shs[2] = h + self.shs_offset;
         }
         if let Some(l) = s.length_m {
             self.shs[0] += l * self.shs[2].sin();

@@ -19,7 +19,9 @@ class AttitudeFilter:
     """The filter sample by sample. Give each sensor's samples in time order (any order
     across sensors; at equal times the gyroscope first); any sensor may be absent from a
     call. ``quaternion`` is None while the filter initialises (the first ~0.5 s, averaging
-    the accelerometer and magnetometer)::
+    the accelerometer and magnetometer; without a magnetometer it waits 1 s more for one,
+    then starts six-axis, the heading relative to the start; ``six_axis()`` says at once
+    that none will come)::
 
         f = pdr.AttitudeFilter()
         f.update_gyro(t, w)        # rad/s
@@ -30,6 +32,11 @@ class AttitudeFilter:
 
     def __init__(self, settings: Optional[Settings] = None):
         self._f = _pdr.AttitudeFilter(*native(settings))
+
+    def six_axis(self) -> None:
+        """No magnetometer samples will come: start from gravity alone (the heading
+        relative to the start, drifting with the gyroscope's bias) once the window is full."""
+        self._f.six_axis()
 
     def update_gyro(self, t: float, w: Any) -> None:
         """Time update with an angular rate (rad/s, body axes) at ``t`` s."""
@@ -70,7 +77,9 @@ class AttitudeFilter:
         return self._f.mag_rejected
 
     def stats(self) -> Dict[str, int]:
-        """Counts: gyro_updates, acc_updates, acc_gated, mag_updates, mag_gated, mag_rejected."""
+        """Counts: gyro_updates, acc_updates, acc_gated, mag_updates, mag_gated, mag_rejected;
+        flags: relative_heading (six-axis so far), mag_aligned (a late magnetometer turned
+        the heading to magnetic north)."""
         return self._f.stats()
 
 
@@ -78,7 +87,7 @@ def estimate_attitude(
     t: Any,
     gyr: Any,
     acc: Any,
-    mag: Any,
+    mag: Any = None,
     *,
     t_acc: Any = None,
     t_mag: Any = None,
@@ -87,11 +96,16 @@ def estimate_attitude(
     """The attitude after every gyroscope sample: (N, 4) rows of w, x, y, z aligned with
     ``t`` (NaN rows while the filter initialises). ``gyr`` (N, 3) rad/s; ``acc`` and
     ``mag`` (m/s², µT) on the same times as ``t`` unless ``t_acc`` / ``t_mag`` give theirs.
-    The GIL is released while it runs. A magnetometer is needed (for now)."""
+    Without ``mag`` (None) the filter runs on six axes: tilt from gravity, the heading
+    relative to the start (0 where the phone's top edge pointed; its back when upright)
+    and drifting with the gyroscope's bias. The GIL is released while it runs."""
     t = _vector(t, "t")
     tg = t
     ta = tg if t_acc is None else _vector(t_acc, "t_acc")
-    tm = tg if t_mag is None else _vector(t_mag, "t_mag")
+    if mag is None:
+        tm, mag = np.empty(0), np.empty((0, 3))
+    else:
+        tm = tg if t_mag is None else _vector(t_mag, "t_mag")
     _, q, _ = _pdr.estimate_attitude(
         tg,
         _matrix(gyr, "gyr", 3),

@@ -231,7 +231,9 @@ class Tracker:
     dead-reckoned and, with a map, filtered poses). Memory stays bounded.
 
     ``start``: None (the origin), ``(x, y)``, ``(x, y, heading_deg)`` or ``"anywhere"``, at
-    time ``t0`` (default: the first sample's time)."""
+    time ``t0`` (default: the first sample's time). ``six_axis=True``: no magnetometer
+    will be pushed; the heading is relative to the start (with a map the filter learns the
+    offset from the walls) and nothing waits for magnetometer samples."""
 
     def __init__(
         self,
@@ -245,6 +247,7 @@ class Tracker:
         carrying_mode: Optional[str] = None,
         attitude_updates: bool = False,
         snapshot: int = 0,
+        six_axis: bool = False,
     ):
         pre, over = native(settings)
         if map is not None and not isinstance(map, Map):
@@ -257,6 +260,7 @@ class Tracker:
             carrying_mode=carrying_mode,
             attitude_updates=attitude_updates,
             snapshot=snapshot,
+            six_axis=bool(six_axis),
         )
         self._pre, self._over = pre, over
         self._t: Optional[_pdr.Tracker] = None

@@ -48,6 +48,11 @@ impl AttitudeFilter {
             after: st,
         })
     }
+    /// No magnetometer samples will come: the filter starts from gravity alone (heading
+    /// relative to the start) as soon as its averaging window is full.
+    fn six_axis(&mut self) {
+        self.f.six_axis();
+    }
     /// Time update with a gyroscope sample (t in s, w in rad/s, body axes).
     fn update_gyro(&mut self, t: f64, w: Vec<f64>) -> PyResult<()> {
         let w = sensor::<3>(pdr::SensorKind::Gyroscope, t, w)?;
@@ -110,6 +115,8 @@ fn stats_dict<'py>(py: Python<'py>, s: &EkfStats) -> PyResult<Bound<'py, PyDict>
     d.set_item("mag_updates", s.mag_updates)?;
     d.set_item("mag_gated", s.mag_gated)?;
     d.set_item("mag_rejected", s.mag_rejected)?;
+    d.set_item("relative_heading", s.relative_heading)?;
+    d.set_item("mag_aligned", s.mag_aligned)?;
     Ok(d)
 }
 

@@ -279,7 +279,7 @@ impl Tracker {
     /// `start`: None (0,0 at `t0`), "x,y", "x,y,heading_deg" or "anywhere"; `t0` the start
     /// time on the sensors' clock.
     #[new]
-    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0))]
+    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0, six_axis=false))]
     fn new(
         preset: &str,
         overrides: &str,
@@ -291,6 +291,7 @@ impl Tracker {
         carrying_mode: Option<String>,
         attitude_updates: bool,
         snapshot: usize,
+        six_axis: bool,
     ) -> PyResult<Self> {
         let settings = resolve(preset, overrides, false).or_py()?;
         if !t0.is_finite() {
@@ -350,6 +351,7 @@ impl Tracker {
             }),
             attitude_updates,
             snapshot,
+            six_axis,
         };
         Ok(Tracker {
             t: tracker::Tracker::new(setup).or_py()?,

@@ -138,3 +138,30 @@ def test_attitude_error_scores_as_the_cli(cli):
     # A frozen estimate (the first state throughout) is far worse.
     frozen = pdr.attitude_error(rec, att.t, np.tile(att.q[0], (len(att.t), 1)))
     assert frozen["angle_deg"]["mean"] > 3 * mine["angle_deg"]["mean"]
+
+
+def test_six_axis_without_a_magnetometer_keeps_the_tilt_and_turns_relative():
+    rec = pdr.read(NEXUS5)
+    g, a, m = (rec.streams[k] for k in ("gyroscope", "accelerometer", "magnetometer"))
+    nine = pdr.estimate_attitude(g.t, g.values, a.values, m.values, t_acc=a.t, t_mag=m.t)
+    six = pdr.estimate_attitude(g.t, g.values, a.values, t_acc=a.t)
+    ok = ~np.isnan(nine[:, 0]) & ~np.isnan(six[:, 0])
+    assert ok.sum() > 0.9 * len(g)
+
+    def up_in_body(q):
+        # The third row of R(q): earth Up in body coordinates.
+        w, x, y, z = q.T
+        return np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], 1)
+
+    # The same tilt to a few degrees (the heading alone differs).
+    cos = np.sum(up_in_body(nine[ok]) * up_in_body(six[ok]), 1)
+    tilt = np.degrees(np.arccos(np.clip(cos, -1, 1)))
+    assert np.median(tilt) < 2.0, np.median(tilt)
+    # The streaming filter says it is six-axis.
+    f = pdr.AttitudeFilter()
+    f.six_axis()
+    for t, v, w in zip(a.t[:200], a.values[:200], g.values[:200]):
+        f.update_gyro(t, w)
+        f.update_accel(t, v)
+    assert f.quaternion is not None
+    assert f.stats()["relative_heading"] is True

@@ -79,9 +79,48 @@ impl Core {
         };
         if let Some((q0, field)) = init.push(t, a, m) {
             *q = super::quat::from_unit(&q0);
-            self.field = field;
+            match field {
+                Some(f) => self.field = f,
+                None => self.stats.relative_heading = true,
+            }
             self.init = None;
         }
+        true
+    }
+
+    /// No magnetometer samples will come (a six-axis recording, or one run without its
+    /// magnetometer): initialise from gravity as soon as the window is full.
+    pub(crate) fn six_axis(&mut self) {
+        if let Some(i) = &mut self.init {
+            i.six_axis();
+        }
+    }
+
+    /// While the heading is relative (started without a magnetometer), the first usable
+    /// magnetometer sample sets the field reference and turns the estimate about Up so that
+    /// the field points north: from then on the heading is magnetic. Returns `true` when
+    /// the sample was used up so (the caller resets its heading variance).
+    pub(crate) fn align_heading(&mut self, m: &Vector3<f64>, q: &mut Vector4<f64>) -> bool {
+        if !self.stats.relative_heading {
+            return false;
+        }
+        let norm = m.norm();
+        let m_n = super::quat::rotation(q) * m;
+        if norm.is_nan() || norm <= 0.0 || m_n[0].hypot(m_n[1]) < 1e-3 * norm {
+            return true;
+        }
+        // The field's azimuth ψ (clockwise from north); turning the estimate by +ψ about
+        // Up (counter-clockwise) brings it to north (as the heading update's η_z does).
+        let psi = m_n[0].atan2(m_n[1]);
+        let dq = super::quat::exp(&Vector3::new(0.0, 0.0, 0.5 * psi));
+        *q = super::quat::left(&dq) * *q;
+        *q /= q.norm();
+        self.field = FieldRef {
+            magnitude: norm,
+            dip: (-m_n[2] / norm).clamp(-1.0, 1.0).asin(),
+        };
+        self.stats.relative_heading = false;
+        self.stats.mag_aligned = true;
         true
     }
 

@@ -231,6 +231,10 @@ pub struct EkfStats {
     pub mag_gated: u64,
     /// Rejected by the innovation gate (disagrees with the gyroscope heading).
     pub mag_rejected: u64,
+    /// The heading is relative to the start (six-axis: no magnetometer yet).
+    pub relative_heading: bool,
+    /// Started six-axis, then a magnetometer sample turned the heading to magnetic north.
+    pub mag_aligned: bool,
 }
 
 /// The filter. Feed samples in time order with [`AttitudeEkf::gyro`], [`AttitudeEkf::acc`]
@@ -267,6 +271,15 @@ impl AttitudeEkf {
 
     pub fn field(&self) -> FieldRef {
         self.core.field
+    }
+
+    /// Says that no magnetometer samples will come: the filter starts from gravity alone
+    /// (heading relative to the start) as soon as its averaging window is full, instead of
+    /// waiting for a field sample. Without this call it waits [`super::init::MAG_WAIT_S`]
+    /// past the window, then does the same; a magnetometer sample that comes later turns
+    /// the heading to magnetic north once.
+    pub fn six_axis(&mut self) {
+        self.core.six_axis();
     }
 
     pub fn stats(&self) -> EkfStats {
@@ -314,7 +327,7 @@ impl AttitudeEkf {
     /// A magnetometer sample (µT, calibrated).
     pub fn mag(&mut self, t: f64, m: [f64; 3]) {
         let m = Vector3::new(m[0], m[1], m[2]);
-        if self.initialising(t, None, Some(m)) {
+        if self.initialising(t, None, Some(m)) || self.core.align_heading(&m, &mut self.q) {
             return;
         }
         let norm = m.norm();

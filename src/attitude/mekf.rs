@@ -65,6 +65,15 @@ impl DeviationEkf {
         self.core.field
     }
 
+    /// Says that no magnetometer samples will come: the filter starts from gravity alone
+    /// (heading relative to the start) as soon as its averaging window is full, instead of
+    /// waiting for a field sample. Without this call it waits [`super::init::MAG_WAIT_S`]
+    /// past the window, then does the same; a magnetometer sample that comes later turns
+    /// the heading to magnetic north once.
+    pub fn six_axis(&mut self) {
+        self.core.six_axis();
+    }
+
     pub fn stats(&self) -> EkfStats {
         self.core.stats
     }
@@ -104,6 +113,11 @@ impl DeviationEkf {
     pub fn mag(&mut self, t: f64, m: [f64; 3]) {
         let m = Vector3::new(m[0], m[1], m[2]);
         if self.initialising(t, None, Some(m)) {
+            return;
+        }
+        if self.core.align_heading(&m, &mut self.q) {
+            // The heading is now the magnetometer's, as uncertain as one sample.
+            self.p[(2, 2)] = self.core.s.mag_noise.powi(2);
             return;
         }
         let norm = m.norm();
@@ -337,5 +351,70 @@ mod tests {
         let err = quat::angle_between(&f.attitude().unwrap(), &truth).to_degrees();
         assert!(err < 1e-4, "{err}°");
         assert!((0.45..0.6).contains(&t), "initialised after {t} s");
+    }
+}
+
+#[cfg(test)]
+mod six_axis_tests {
+    use super::*;
+    use crate::attitude::ekf::EkfSettings;
+    use crate::attitude::run::Filter;
+
+    /// A phone tilted by `tilt` turning about Up at `rate` rad/s, 200 Hz, gyroscope and
+    /// accelerometer only, for `secs`; returns the filter and the true attitude at the end.
+    fn turn(f: &mut Filter, tilt: UnitQuaternion<f64>, rate: f64, secs: f64, t0: f64) {
+        let n = (secs * 200.0) as usize;
+        for i in 0..n {
+            let t = t0 + i as f64 * 0.005;
+            let q = quat::about_up(rate * (t - t0)) * tilt;
+            // The body rate of a turn about earth Up.
+            let w = q.inverse() * Vector3::new(0.0, 0.0, rate);
+            let g = q.inverse() * Vector3::new(0.0, 0.0, 9.81);
+            f.gyro(t, [w[0], w[1], w[2]]);
+            f.acc(t, [g[0], g[1], g[2]]);
+        }
+    }
+
+    #[test]
+    fn six_axis_gets_the_tilt_and_follows_turns_from_a_relative_start() {
+        let tilt = UnitQuaternion::from_euler_angles(0.4, -0.3, 0.0);
+        for (name, settings) in [
+            ("deviation", EkfSettings::default()),
+            ("quaternion", EkfSettings::thesis()),
+        ] {
+            let mut f = Filter::new(&settings).unwrap();
+            f.six_axis();
+            // Still for 2 s: initialised at the window's end, from gravity alone.
+            turn(&mut f, tilt, 0.0, 2.0, 0.0);
+            let q0 = f.attitude().expect("initialised without a magnetometer");
+            let up_err = (q0 * (tilt.inverse() * Vector3::z()) - Vector3::z()).norm();
+            assert!(up_err < 1e-3, "{name}: tilt off by {up_err}");
+            assert!(f.stats().relative_heading, "{name}");
+            // A quarter turn at 45°/s: the relative heading follows it.
+            turn(&mut f, tilt, std::f64::consts::FRAC_PI_4, 2.0, 2.0);
+            let q1 = f.attitude().unwrap();
+            let turned = quat::yaw_between(&q1, &q0).to_degrees();
+            assert!((turned - 90.0).abs() < 1.0, "{name}: turned {turned}°");
+            let up_err = (q1 * (tilt.inverse() * Vector3::z()) - Vector3::z()).norm();
+            assert!(up_err < 0.01, "{name}: tilt after the turn {up_err}");
+        }
+    }
+
+    #[test]
+    fn a_late_magnetometer_turns_the_heading_to_north_once() {
+        let truth = UnitQuaternion::from_euler_angles(0.2, 0.1, 1.3);
+        let mut f = Filter::new(&EkfSettings::default()).unwrap();
+        // No six_axis(): the filter waits for a magnetometer, then starts without one.
+        turn(&mut f, truth, 0.0, 1.4, 0.0);
+        assert!(f.attitude().is_none(), "still waiting for a magnetometer");
+        turn(&mut f, truth, 0.0, 0.6, 1.4);
+        assert!(f.attitude().is_some() && f.stats().relative_heading);
+        let d = 58f64.to_radians();
+        let m = truth.inverse() * Vector3::new(0.0, 42.0 * d.cos(), -42.0 * d.sin());
+        f.mag(2.0, [m[0], m[1], m[2]]);
+        let s = f.stats();
+        assert!(!s.relative_heading && s.mag_aligned, "{s:?}");
+        let yaw = quat::yaw_between(&f.attitude().unwrap(), &truth).to_degrees();
+        assert!(yaw < 0.5, "heading {yaw}° from north after the alignment");
     }
 }

@@ -11,7 +11,11 @@ use crate::error::{Error, Result};
 
 use crate::recording::{Recording, SensorKind, Stream};
 
-/// The three input streams, in SI units, ready for the filter, and what was chosen.
+/// What [`select`] notes when a recording has no magnetometer.
+pub const SIX_AXIS_NOTE: &str = "magnetometer: none; six-axis attitude (gyroscope + accelerometer): the heading is relative to the start and drifts with the gyroscope's bias";
+
+/// The three input streams, in SI units, ready for the filter, and what was chosen. `mag`
+/// is empty for a six-axis recording.
 #[derive(Clone, Debug)]
 pub struct Inputs {
     pub gyro: Stream,
@@ -132,16 +136,28 @@ pub fn select(rec: &Recording, calibs: &[Calibration]) -> Result<Inputs> {
         SensorKind::Gyroscope,
         SensorKind::GyroscopeUncalibrated,
     )?;
-    let mag = pick(
-        SensorKind::Magnetometer,
-        SensorKind::Magnetometer,
-        SensorKind::MagnetometerUncalibrated,
-    )?;
+    // Without a magnetometer (and no calibration asking for one) the filter runs on six
+    // axes: the heading is relative to the start.
+    let has_mag = rec.stream(SensorKind::Magnetometer).is_some()
+        || rec.stream(SensorKind::MagnetometerUncalibrated).is_some()
+        || calibs.iter().any(|c| c.sensor == SensorKind::Magnetometer);
+    let mag = if has_mag {
+        pick(
+            SensorKind::Magnetometer,
+            SensorKind::Magnetometer,
+            SensorKind::MagnetometerUncalibrated,
+        )?
+    } else {
+        Stream::xyz(SensorKind::Magnetometer)
+    };
     let acc = pick(
         SensorKind::Accelerometer,
         SensorKind::Accelerometer,
         SensorKind::AccelerometerUncalibrated,
     )?;
+    if !has_mag {
+        notes.push(SIX_AXIS_NOTE.into());
+    }
     Ok(Inputs {
         gyro,
         acc,
@@ -199,6 +215,13 @@ impl Filter {
             Filter::Deviation(f) => f.mag(t, m),
         }
     }
+    /// No magnetometer will come (see [`AttitudeEkf::six_axis`]).
+    pub fn six_axis(&mut self) {
+        match self {
+            Filter::Quaternion(f) => f.six_axis(),
+            Filter::Deviation(f) => f.six_axis(),
+        }
+    }
     pub fn attitude(&self) -> Option<nalgebra::UnitQuaternion<f64>> {
         match self {
             Filter::Quaternion(f) => f.attitude(),
@@ -216,6 +239,9 @@ impl Filter {
 /// Runs the filter over the merged streams (batch mode is this loop over the stream).
 pub fn estimate(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
     let mut ekf = Filter::new(settings)?;
+    if inputs.mag.is_empty() {
+        ekf.six_axis();
+    }
     let (g, a, m) = (&inputs.gyro, &inputs.acc, &inputs.mag);
     let (mut ig, mut ia, mut im) = (0, 0, 0);
     let mut out = AttitudeTrack {

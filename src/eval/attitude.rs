@@ -84,6 +84,9 @@ pub struct AttitudeRow {
     /// Which streams the filter took and how they were corrected.
     pub inputs: Vec<String>,
     pub filter: crate::attitude::EkfStats,
+    /// With a relative (six-axis) heading, aligned to the reference at the start: the
+    /// heading error's trend, degrees per minute.
+    pub yaw_drift_deg_per_min: Option<f64>,
     /// The headings over time, when asked for (for a plot).
     #[serde(skip)]
     pub series: Option<HeadingSeries>,
@@ -130,20 +133,34 @@ pub fn score_recording(rec: &Recording, e: &AttitudeEval, series: bool) -> Resul
                 "has no reference orientation (give a reference file for it)",
             )
         })?;
-    let corr = quat::about_up(-e.declination_deg.to_radians());
+    let north = quat::about_up(-e.declination_deg.to_radians());
+    let mut corr = north;
     let inputs = crate::attitude::inputs(rec, &e.calibs)?;
     let track = crate::attitude::estimate(&inputs, &e.settings)?;
+    // A six-axis heading is relative to the start: turned onto the reference's at the
+    // start of the scored interval, what remains is its drift.
+    let relative = track.stats.relative_heading;
+    if relative {
+        let offset = start_offset(&track.t, &track.q, &reference, &corr, e.skip_s);
+        corr = quat::about_up(offset) * corr;
+    }
     let err = errors(&track.t, &track.q, &reference, &corr, e.skip_s);
+    let yaw_drift_deg_per_min = relative
+        .then(|| drift(&track.t, &track.q, &reference, &corr, e.skip_s))
+        .flatten();
     let rv = rec.stream(SensorKind::RotationVector).map(|s| {
         let q: Vec<_> = (0..s.len()).map(|i| unit(s.row(i))).collect();
         (s.t.clone(), q)
     });
     let rv_score = rv
         .as_ref()
-        .map(|(t, q)| errors(t, q, &reference, &corr, e.skip_s).score());
+        .map(|(t, q)| errors(t, q, &reference, &north, e.skip_s).score());
     let series = series.then(|| {
         let fwd = nalgebra::Vector3::y();
-        let heading = |q: &UnitQuaternion<f64>| quat::azimuth_of(&(corr * q), &fwd).to_degrees();
+        let heading_with = |c: &UnitQuaternion<f64>, q: &UnitQuaternion<f64>| {
+            quat::azimuth_of(&(c * q), &fwd).to_degrees()
+        };
+        let heading = |q: &UnitQuaternion<f64>| heading_with(&corr, q);
         let every = (track.t.len() / 4000).max(1);
         HeadingSeries {
             t: track.t.iter().step_by(every).copied().collect(),
@@ -155,7 +172,7 @@ pub fn score_recording(rec: &Recording, e: &AttitudeEval, series: bool) -> Resul
                     t.iter()
                         .zip(q)
                         .step_by(every)
-                        .map(|(t, q)| (*t, heading(q)))
+                        .map(|(t, q)| (*t, heading_with(&north, q)))
                         .collect()
                 })
                 .unwrap_or_default(),
@@ -180,8 +197,95 @@ pub fn score_recording(rec: &Recording, e: &AttitudeEval, series: bool) -> Resul
         rotation_vector: rv_score,
         inputs: inputs.notes,
         filter: track.stats,
+        yaw_drift_deg_per_min,
         series,
     })
+}
+
+/// The signed heading error, rad: the twist about Up of `truth ⊙ est⁻¹` (positive: the
+/// estimate must turn counter-clockwise to meet the reference).
+fn twist(est: &UnitQuaternion<f64>, truth: &UnitQuaternion<f64>) -> f64 {
+    let dq = truth * est.inverse();
+    let a = 2.0 * dq.k.atan2(dq.w);
+    a.sin().atan2(a.cos())
+}
+
+/// Signed heading errors (rad) at the reference frames from `skip_s` on, with their times.
+fn twists(
+    t_est: &[f64],
+    q_est: &[UnitQuaternion<f64>],
+    reference: &[PoseSample],
+    correction: &UnitQuaternion<f64>,
+    skip_s: f64,
+) -> Vec<(f64, f64)> {
+    let (Some(&e0), Some(r0)) = (t_est.first(), reference.first()) else {
+        return Vec::new();
+    };
+    let start = e0.max(r0.t) + skip_s;
+    reference
+        .iter()
+        .filter(|r| r.t >= start)
+        .filter_map(|r| {
+            let q = interpolate(t_est, q_est, r.t, 0.1)?;
+            Some((r.t, twist(&(correction * q), &unit(&r.q))))
+        })
+        .collect()
+}
+
+/// The turn about Up that puts a relative heading onto the reference's: the circular
+/// mean of the signed errors over the first 2 s of the scored interval.
+fn start_offset(
+    t_est: &[f64],
+    q_est: &[UnitQuaternion<f64>],
+    reference: &[PoseSample],
+    correction: &UnitQuaternion<f64>,
+    skip_s: f64,
+) -> f64 {
+    let tw = twists(t_est, q_est, reference, correction, skip_s);
+    let Some(&(t0, _)) = tw.first() else {
+        return 0.0;
+    };
+    let (s, c) = tw
+        .iter()
+        .take_while(|(t, _)| *t < t0 + 2.0)
+        .fold((0.0, 0.0), |(s, c), (_, a)| (s + a.sin(), c + a.cos()));
+    s.atan2(c)
+}
+
+/// The heading drift, degrees per minute: the least-squares slope of the (unwrapped)
+/// signed heading error against time. `None` under 10 s of frames.
+fn drift(
+    t_est: &[f64],
+    q_est: &[UnitQuaternion<f64>],
+    reference: &[PoseSample],
+    correction: &UnitQuaternion<f64>,
+    skip_s: f64,
+) -> Option<f64> {
+    let tw = twists(t_est, q_est, reference, correction, skip_s);
+    let (t0, t1) = (tw.first()?.0, tw.last()?.0);
+    if t1 - t0 < 10.0 {
+        return None;
+    }
+    // Unwrap so that a drift past ±180° stays a line.
+    let mut prev = tw[0].1;
+    let mut acc = prev;
+    let pts: Vec<(f64, f64)> = tw
+        .iter()
+        .map(|&(t, a)| {
+            let d = a - prev;
+            acc += d.sin().atan2(d.cos());
+            prev = a;
+            (t - t0, acc.to_degrees())
+        })
+        .collect();
+    let n = pts.len() as f64;
+    let (mt, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / n, b + y / n));
+    let (sty, stt) = pts.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
+        (a + (t - mt) * (y - my), b + (t - mt).powi(2))
+    });
+    (stt > 0.0).then(|| 60.0 * sty / stt)
 }
 
 /// The means over recordings of pdr's and the rotation vector's mean errors.
@@ -240,5 +344,18 @@ pub fn table(rows: &[AttitudeRow], setup: &str) -> String {
         f(&summary["rotation_vector_mean_angle_deg"]),
         f(&summary["rotation_vector_mean_yaw_deg"])
     );
+    let relative: Vec<_> = rows.iter().filter(|r| r.filter.relative_heading).collect();
+    if !relative.is_empty() {
+        let _ = writeln!(
+            o,
+            "six-axis (no magnetometer): the heading is relative, turned onto the reference's over the first 2 s scored; its drift:"
+        );
+        for r in relative {
+            let d = r
+                .yaw_drift_deg_per_min
+                .map_or("- (under 10 s)".into(), |d| format!("{d:+.2} deg/min"));
+            let _ = writeln!(o, "  {:<36} {d}", r.name);
+        }
+    }
     o
 }

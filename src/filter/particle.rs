@@ -157,6 +157,16 @@ pub struct ParticleFilter {
     pointers: Vec<f64>,
 }
 
+impl PfSettings {
+    /// The settings for headings relative to an unknown start direction (a six-axis
+    /// attitude): the heading offset starts uniform (a wrapped normal of σ = 180° is flat to
+    /// 0.7 %), unless the start gives a heading.
+    pub fn with_unknown_heading(mut self) -> Self {
+        self.offset_sd_deg = self.offset_sd_deg.max(180.0);
+        self
+    }
+}
+
 impl ParticleFilter {
     /// Particles on free cells within `start_radius_m` of `start`.
     pub fn new(settings: PfSettings, start: [f64; 2], grid: &Grid) -> Result<Self> {

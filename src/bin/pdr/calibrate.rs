@@ -51,7 +51,7 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
-    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let rec = crate::common::read(&a.path, a.format.0)?;
     let kind = match a.sensor {
         Sensor::Gyro => SensorKind::Gyroscope,
         Sensor::Acc => SensorKind::Accelerometer,

@@ -3,7 +3,25 @@
 use std::path::{Path, PathBuf};
 
 use pdr::Error;
+use pdr::recording::{Recording, SensorKind};
 use pdr::steps::DetectorSettings;
+
+/// The sensors `--ignore-sensor` leaves out of every recording read (set once in `main`).
+static IGNORED: std::sync::OnceLock<Vec<SensorKind>> = std::sync::OnceLock::new();
+
+/// Sets the sensors every recording is read without.
+pub fn ignore_sensors(kinds: Vec<SensorKind>) {
+    let _ = IGNORED.set(kinds);
+}
+
+/// Reads a recording (the library's reader), without the sensors `--ignore-sensor` named.
+pub fn read(path: &Path, format: Option<pdr::Format>) -> Result<Recording, Error> {
+    let mut rec = pdr::io::read(path, format)?;
+    if let Some(k) = IGNORED.get().filter(|k| !k.is_empty()) {
+        rec.ignore(k);
+    }
+    Ok(rec)
+}
 
 /// Writes a command's output: to standard output for `-` (or no `-o`), else to the file,
 /// saying on stderr what was written where.

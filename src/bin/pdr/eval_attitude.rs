@@ -74,7 +74,7 @@ fn go(a: &AttitudeArgs) -> pdr::Result<u8> {
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .enumerate()
         .map(|(k, p)| {
-            let rec = pdr::io::read(p, a.format.0)?;
+            let rec = crate::common::read(p, a.format.0)?;
             att_eval::score_recording(&rec, &e, k == 0 && a.plot.is_some())
         })
         .collect();

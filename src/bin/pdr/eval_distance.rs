@@ -36,7 +36,7 @@ fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
-            let rec = pdr::io::read(p, a.common.format.0)?;
+            let rec = crate::common::read(p, a.common.format.0)?;
             distance::score_recording(&rec, &settings, &profile, a.global_k)
         })
         .collect();

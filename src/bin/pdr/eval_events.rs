@@ -47,7 +47,7 @@ fn go_eval(a: &EvalArgs) -> pdr::Result<u8> {
     let results: Vec<pdr::Result<EventRow>> = paths
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
-        .map(|p| ev_eval::score_recording(&pdr::io::read(p, a.format.0)?, &s, a.tolerance))
+        .map(|p| ev_eval::score_recording(&crate::common::read(p, a.format.0)?, &s, a.tolerance))
         .collect();
     let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;

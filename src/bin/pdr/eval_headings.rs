@@ -58,7 +58,7 @@ fn go_headings(a: &HeadingsArgs) -> pdr::Result<u8> {
     let results: Vec<pdr::Result<HeadingRow>> = paths
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
-        .map(|p| head_eval::score_recording(&pdr::io::read(p, a.format.0)?, &o))
+        .map(|p| head_eval::score_recording(&crate::common::read(p, a.format.0)?, &o))
         .collect();
     let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;

@@ -75,7 +75,7 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
-            let rec = pdr::io::read(p, a.common.format.0)?;
+            let rec = crate::common::read(p, a.common.format.0)?;
             step_eval::score_recording(&rec, &settings, a.tolerance, a.truth_debounce)
         })
         .collect();
@@ -90,7 +90,7 @@ fn go_steps(a: &StepsArgs) -> pdr::Result<u8> {
             .ok_or_else(|| {
                 pdr::Error::Settings("--plot-recording matches no evaluated recording".into())
             })?;
-        let rec = pdr::io::read(std::path::Path::new(&row.path), a.common.format.0)?;
+        let rec = crate::common::read(std::path::Path::new(&row.path), a.common.format.0)?;
         let title = format!("{} — preset {preset}", row.name);
         pdr::report::step_stages::plot_recording_steps(
             out,

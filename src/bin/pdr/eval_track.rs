@@ -68,7 +68,7 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
-            let rec = pdr::io::read(p, a.format.0)?;
+            let rec = crate::common::read(p, a.format.0)?;
             waypoints_of(&rec)?;
             let map = a.opts.map(&rec, &maps)?;
             let run = pipeline::track(&rec, &job, map.clone())?;

@@ -84,7 +84,7 @@ fn go(a: Args) -> pdr::Result<()> {
         a.output.as_deref(),
         if a.json { &["json"] } else { &["csv"] },
     )?;
-    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let rec = crate::common::read(&a.path, a.format.0)?;
     let d = detect(&rec, &a.opts)?;
     for n in &d.notes {
         eprintln!("note: {n}");

@@ -58,7 +58,7 @@ pub fn run(a: Args) -> u8 {
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
-            let rec = pdr::io::read(p, a.format.0)?;
+            let rec = crate::common::read(p, a.format.0)?;
             let d = rec
                 .truth
                 .distance_m

@@ -25,7 +25,7 @@ pub fn run(a: Args) -> u8 {
     let mut summaries = Vec::new();
     let mut failed = 0usize;
     for p in &a.paths {
-        match pdr::io::read(p, a.format.0) {
+        match crate::common::read(p, a.format.0) {
             Ok(rec) => summaries.push(RecordingSummary::of(&rec)),
             Err(e) => {
                 crate::common::print_error(&e);

@@ -45,6 +45,11 @@ Exit codes: 0 success, 1 some inputs of a batch failed, 2 bad input or usage."
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Read every recording without this sensor (repeat for more): `magnetometer` runs a
+    /// nine-axis recording as a six-axis one (heading relative to the start), e.g. to compare
+    /// the two on the same walks. Also gyroscope, accelerometer, barometer or a stream name.
+    #[arg(long, global = true, value_name = "SENSOR")]
+    ignore_sensor: Vec<parse::IgnoredSensor>,
 }
 
 #[derive(Subcommand)]
@@ -88,6 +93,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    common::ignore_sensors(cli.ignore_sensor.into_iter().flat_map(|s| s.0).collect());
     let code = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),

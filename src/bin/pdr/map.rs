@@ -40,7 +40,7 @@ fn go(a: Args) -> pdr::Result<()> {
         pdr::io::find_recordings(&a.waypoints)?
     };
     for p in recs {
-        let rec = pdr::io::read(&p, None)?;
+        let rec = crate::common::read(&p, None)?;
         if let Some(w) = &rec.truth.waypoints {
             points.extend(w.iter().map(|w| [w.x, w.y]));
         }

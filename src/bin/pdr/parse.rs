@@ -73,6 +73,23 @@ pub fn count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// `--ignore-sensor`: a sensor family or kind (see `pdr::SensorKind::family`).
+#[derive(Clone, Debug)]
+pub struct IgnoredSensor(pub Vec<pdr::recording::SensorKind>);
+
+impl std::str::FromStr for IgnoredSensor {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        pdr::recording::SensorKind::family(s.trim())
+            .map(IgnoredSensor)
+            .ok_or_else(|| {
+                format!(
+                    "unknown sensor '{s}'; use magnetometer, gyroscope, accelerometer, barometer or a stream name (rotation_vector, ...)"
+                )
+            })
+    }
+}
+
 /// `--format`: `auto` (the default, `None`) sniffs the format.
 #[derive(Clone, Copy, Debug)]
 pub struct InputFormat(pub Option<pdr::Format>);

@@ -43,7 +43,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let mut job = a.opts.job(pdr::filter::Smoothing::All)?;
     // Particle snapshots for the report's slider.
     job.snapshot = 150;
-    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let rec = crate::common::read(&a.path, a.format.0)?;
     let map = a.opts.map(&rec, &MapCache::default())?;
     let run = pipeline::track(&rec, &job, map.clone())?;
     for w in &run.warnings {

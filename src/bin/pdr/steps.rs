@@ -39,7 +39,7 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let settings = a.step.load()?;
-    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let rec = crate::common::read(&a.path, a.format.0)?;
     let mut steps = detect_steps(&rec, &settings)?;
     if let Some(p) = &a.profile {
         let prof = Profile::load(p)?;

@@ -41,7 +41,7 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let job = a.opts.job(pdr::filter::Smoothing::Off)?;
-    let rec = pdr::io::read(&a.path, a.format.0)?;
+    let rec = crate::common::read(&a.path, a.format.0)?;
     let map = a.opts.map(&rec, &MapCache::default())?;
     let run = pipeline::track(&rec, &job, map.clone())?;
     for w in &run.warnings {
