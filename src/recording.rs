@@ -249,10 +249,11 @@ pub enum Format {
     Phyphox,
     Sensorlogger,
     Ipin,
+    SpSwHar,
 }
 
 impl Format {
-    pub const ALL: [Format; 10] = [
+    pub const ALL: [Format; 11] = [
         Format::Oxford,
         Format::Sle,
         Format::Senslogs,
@@ -263,6 +264,7 @@ impl Format {
         Format::Phyphox,
         Format::Sensorlogger,
         Format::Ipin,
+        Format::SpSwHar,
     ];
 
     pub fn name(self) -> &'static str {
@@ -277,6 +279,7 @@ impl Format {
             Format::Phyphox => "phyphox",
             Format::Sensorlogger => "sensorlogger",
             Format::Ipin => "ipin",
+            Format::SpSwHar => "sp-sw-har",
         }
     }
 }
@@ -347,6 +350,20 @@ pub struct GroundTruth {
     /// Total walked distance, metres.
     pub distance_m: Option<f64>,
     pub events: Option<Vec<Event>>,
+    /// Labelled activity segments, sorted by start (an activity data set's labels).
+    pub activities: Option<Vec<Activity>>,
+}
+
+/// A labelled stretch of time: what the person was doing from `start` to `end`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Activity {
+    /// Seconds on the recording's clock.
+    pub start: f64,
+    pub end: f64,
+    /// snake_case: `seated`, `standing_up`, `walking`, `turning`, `sitting_down`, ...
+    pub label: String,
+    /// For a turn, `left` or `right` when the data set says.
+    pub direction: Option<String>,
 }
 
 /// Facts about the recording that are not samples.
@@ -412,6 +429,31 @@ impl Recording {
                 .push(format!("ignored as asked: {}", gone.join(", ")));
         }
         gone.len()
+    }
+
+    /// Moves every timestamp of device `name` by `dt` seconds (to test clock alignment with
+    /// a known offset); the metadata's `{name}_shift_s` keeps the total shift. Returns
+    /// whether the device exists.
+    pub fn shift_device(&mut self, name: &str, dt: f64) -> bool {
+        let Some(d) = self.devices.iter_mut().find(|d| d.name == name) else {
+            return false;
+        };
+        for s in &mut d.streams {
+            for t in &mut s.t {
+                *t += dt;
+            }
+        }
+        let key = format!("{name}_shift_s");
+        let before: f64 = self
+            .meta
+            .extra
+            .get(&key)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.0);
+        self.meta.extra.insert(key, (before + dt).to_string());
+        self.notes
+            .push(format!("{name}: timestamps shifted by {dt:+} s as asked"));
+        true
     }
 
     /// Like [`Recording::stream`], but a missing stream is an error that names the sensor

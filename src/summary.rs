@@ -58,6 +58,8 @@ pub struct TruthSummary {
     pub positions: Option<usize>,
     pub distance_m: Option<f64>,
     pub events: Option<usize>,
+    /// Labelled activity segments per label, in order of first appearance.
+    pub activities: Option<Vec<(String, usize)>>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -134,6 +136,16 @@ impl RecordingSummary {
                     .filter(|&n| n > 0),
                 distance_m: t.distance_m,
                 events: t.events.as_ref().map(Vec::len),
+                activities: t.activities.as_ref().map(|a| {
+                    let mut counts: Vec<(String, usize)> = Vec::new();
+                    for s in a {
+                        match counts.iter_mut().find(|(l, _)| *l == s.label) {
+                            Some(c) => c.1 += 1,
+                            None => counts.push((s.label.clone(), 1)),
+                        }
+                    }
+                    counts
+                }),
             },
             metadata: MetaSummary {
                 person_height_m: r.meta.person_height_m,
@@ -208,6 +220,10 @@ impl RecordingSummary {
         }
         if let Some(n) = g.events {
             truth.push(format!("{n} events"));
+        }
+        if let Some(a) = &g.activities {
+            let list: Vec<String> = a.iter().map(|(l, n)| format!("{n} {l}")).collect();
+            truth.push(format!("activity segments ({})", list.join(", ")));
         }
         let _ = writeln!(
             o,

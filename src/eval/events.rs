@@ -1,6 +1,14 @@
 //! Detected events against the true ones: per type, one-to-one matching within a
 //! tolerance (nearest first), precision, recall and detections per minute; for simulated
 //! walks also the error of the estimated watch clock offset.
+//!
+//! Recordings with labelled activity segments (an activity data set) are scored against the
+//! segments: a detection matches a segment of its type when its time falls inside it, give
+//! or take [`SEGMENT_SLACK_S`], one detection per segment (the first); a second detection in
+//! the same segment is a false one. Turns (`turn_left`, `turn_right`) count as one type
+//! `turn` against `turning` segments, with the direction checked where the labels give it;
+//! `stand_up` against `standing_up`, `sit_down` against `sitting_down`, `still` against
+//! `seated`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
@@ -16,6 +24,74 @@ pub struct Counts {
     pub truth: usize,
     pub detected: usize,
     pub matched: usize,
+    /// Turns against labelled segments: matched turns whose direction was labelled, and
+    /// of those the ones detected in the right direction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[usize; 2]>,
+}
+
+/// How far outside a labelled segment a detection still matches it, s.
+pub const SEGMENT_SLACK_S: f64 = 0.5;
+
+/// A detected event type → the type it is scored as and the activity label it matches.
+pub fn segment_type(kind: &str) -> Option<(&'static str, &'static str)> {
+    Some(match kind {
+        "turn_left" | "turn_right" => ("turn", "turning"),
+        "stand_up" => ("stand_up", "standing_up"),
+        "sit_down" => ("sit_down", "sitting_down"),
+        "still" => ("still", "seated"),
+        _ => return None,
+    })
+}
+
+/// Detections against labelled segments, per scored type (see the module docs).
+pub fn score_segments(
+    activities: &[crate::recording::Activity],
+    detected: &[crate::recording::Event],
+) -> BTreeMap<String, Counts> {
+    let mut out: BTreeMap<String, Counts> = BTreeMap::new();
+    for (ty, label) in [
+        ("turn", "turning"),
+        ("stand_up", "standing_up"),
+        ("sit_down", "sitting_down"),
+        ("still", "seated"),
+    ] {
+        let segs: Vec<_> = activities.iter().filter(|a| a.label == label).collect();
+        let dets: Vec<_> = detected
+            .iter()
+            .filter(|e| segment_type(&e.kind).is_some_and(|(t, _)| t == ty))
+            .collect();
+        if segs.is_empty() && dets.is_empty() {
+            continue;
+        }
+        let mut used = vec![false; segs.len()];
+        let mut c = Counts {
+            truth: segs.len(),
+            detected: dets.len(),
+            ..Default::default()
+        };
+        let mut dir = [0usize; 2];
+        for e in &dets {
+            let hit = segs.iter().enumerate().find(|(i, s)| {
+                !used[*i] && e.t >= s.start - SEGMENT_SLACK_S && e.t <= s.end + SEGMENT_SLACK_S
+            });
+            if let Some((i, s)) = hit {
+                used[i] = true;
+                c.matched += 1;
+                if let Some(d) = &s.direction {
+                    dir[0] += 1;
+                    if e.kind.strip_prefix("turn_") == Some(d.as_str()) {
+                        dir[1] += 1;
+                    }
+                }
+            }
+        }
+        if ty == "turn" {
+            c.direction = Some(dir);
+        }
+        out.insert(ty.to_string(), c);
+    }
+    out
 }
 
 impl Counts {
@@ -48,8 +124,11 @@ pub struct EventRow {
     pub name: String,
     pub minutes: f64,
     pub per_type: BTreeMap<String, Counts>,
-    /// Estimated − true watch clock offset, s (simulated walks: `sim.toml` beside them).
+    /// Estimated − true watch clock offset, s (simulated walks: `sim.toml` beside them;
+    /// devices on one clock: the reader says so).
     pub offset_error_s: Option<f64>,
+    /// Scored against labelled activity segments.
+    pub segments: bool,
 }
 
 /// Detects the events of `rec` (steps and headings from the default pipeline) and
@@ -62,12 +141,18 @@ pub fn score_recording(
     let sh = crate::pipeline::steps_and_headings(rec, &Default::default())?;
     let d = crate::events::detect(rec, &sh.steps, settings)?;
     let truth = rec.truth.events.clone().unwrap_or_default();
+    let segments = rec.truth.activities.as_deref();
+    let mut per_type = segments
+        .map(|a| score_segments(a, &d.events))
+        .unwrap_or_default();
+    // With segments, the types they score are done; the others match point events.
+    let scored = |k: &str| segments.is_some() && segment_type(k).is_some();
     let kinds: BTreeSet<&str> = truth
         .iter()
         .map(|e| e.kind.as_str())
         .chain(d.events.iter().map(|e| e.kind.as_str()))
+        .filter(|k| !scored(k))
         .collect();
-    let mut per_type = BTreeMap::new();
     for k in kinds {
         let tt: Vec<f64> = truth.iter().filter(|e| e.kind == k).map(|e| e.t).collect();
         let dd: Vec<f64> = d
@@ -83,15 +168,33 @@ pub fn score_recording(
                 truth: tt.len(),
                 detected: dd.len(),
                 matched: pairs.len(),
+                direction: None,
             },
         );
     }
     let acc = rec.require(SensorKind::Accelerometer)?;
     let minutes = (acc.t[acc.len() - 1] - acc.t[0]) / 60.0;
+    // The true offset: a simulated walk's sim.toml, or what the reader knows (devices that
+    // share a clock).
     let true_offset = std::fs::read_to_string(rec.source.join("sim.toml"))
         .ok()
         .and_then(|s| s.parse::<toml::Table>().ok())
-        .and_then(|t| t.get("watch_offset_s").and_then(|v| v.as_float()));
+        .and_then(|t| t.get("watch_offset_s").and_then(|v| v.as_float()))
+        .or_else(|| {
+            rec.meta
+                .extra
+                .get("watch_offset_s")
+                .and_then(|v| v.parse().ok())
+        })
+        .map(|o: f64| {
+            // Plus any shift applied to the watch's timestamps since.
+            o + rec
+                .meta
+                .extra
+                .get("watch_shift_s")
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(0.0)
+        });
     Ok(EventRow {
         name: rec.name.clone(),
         minutes,
@@ -100,6 +203,7 @@ pub fn score_recording(
             (Some(e), Some(t)) => Some(e - t),
             _ => None,
         },
+        segments: segments.is_some(),
     })
 }
 
@@ -112,6 +216,11 @@ pub fn pool(rows: &[EventRow]) -> (BTreeMap<String, Counts>, f64) {
             p.truth += c.truth;
             p.detected += c.detected;
             p.matched += c.matched;
+            if let Some([n, ok]) = c.direction {
+                let d = p.direction.get_or_insert([0, 0]);
+                d[0] += n;
+                d[1] += ok;
+            }
         }
     }
     (pooled, rows.iter().map(|r| r.minutes).sum())
@@ -128,6 +237,7 @@ pub fn summary_json(rows: &[EventRow]) -> serde_json::Value {
         "pooled": pooled.iter().map(|(k, c)| (k.clone(), serde_json::json!({
             "truth": c.truth, "detected": c.detected, "matched": c.matched,
             "precision": c.precision(), "recall": c.recall(),
+            "direction_right": c.direction.map(|[n, ok]| ok as f64 / n.max(1) as f64),
             "per_minute": c.detected as f64 / minutes.max(1e-9),
         }))).collect::<serde_json::Map<_, _>>(),
         "minutes": minutes,
@@ -173,6 +283,19 @@ pub fn table(rows: &[EventRow], tolerance_s: f64) -> String {
             ),
             cell(c.recall(), "no truth"),
             c.detected as f64 / minutes.max(1e-9)
+        );
+    }
+    if let Some([n, ok]) = pooled.get("turn").and_then(|c| c.direction) {
+        let _ = writeln!(
+            o,
+            "turn direction right on {ok} of {n} matched turns with a labelled direction ({:.3})",
+            ok as f64 / n.max(1) as f64
+        );
+    }
+    if rows.iter().any(|r| r.segments) {
+        let _ = writeln!(
+            o,
+            "labelled segments: a detection inside its segment ±{SEGMENT_SLACK_S} s matches it (turn: turning, stand_up: standing_up, sit_down: sitting_down, still: seated)"
         );
     }
     let offsets: Vec<f64> = rows.iter().filter_map(|r| r.offset_error_s).collect();

@@ -5,7 +5,8 @@
 use serde::Serialize;
 
 use super::{
-    DoorDetector, Event, EventSettings, StairsDetector, StillDetector, TurnDetector, align,
+    DoorDetector, Event, EventSettings, PostureDetector, StairsDetector, StillDetector,
+    TurnDetector, align,
 };
 use crate::error::Result;
 use crate::recording::{Recording, SensorKind};
@@ -51,14 +52,24 @@ pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Resu
         .first()
         .ok_or_else(|| crate::Error::invalid(&rec.source, "has no devices"))?;
     let acc = rec.require(SensorKind::Accelerometer)?;
-    // Turns from the step headings.
+    // Turns: the phone's rotation about the vertical (gyroscope and accelerometer in time
+    // order, the accelerometer first at equal times).
     let mut turns = TurnDetector::default();
     turns.min_deg = settings.turn_min_deg;
     turns.within_s = settings.turn_within_s;
-    for s in steps {
-        if let Some(h) = s.heading {
-            events.extend(turns.push(s.t, h));
+    match phone.stream(SensorKind::Gyroscope) {
+        Some(g) => {
+            let mut ia = 0;
+            for (t, w) in g.rows() {
+                while ia < acc.len() && acc.t[ia] <= t {
+                    let a = acc.row(ia);
+                    turns.push_acc(acc.t[ia], [a[0], a[1], a[2]]);
+                    ia += 1;
+                }
+                events.extend(turns.push_gyro(t, [w[0], w[1], w[2]]));
+            }
         }
+        None => notes.push("no gyroscope: turns cannot be detected".into()),
     }
     // The wrist's gyroscope on the phone's clock.
     let watch = rec.devices.get(1);
@@ -123,6 +134,15 @@ pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Resu
         _ => Vec::new(),
     };
     let mut bi = 0;
+    // Posture changes, for a phone in a pocket (not in a hand: its tilt follows the hand).
+    let in_hand = rec.meta.carrying_mode.as_deref().is_some_and(|m| {
+        [
+            "texting", "in_hand", "hand", "reading", "swinging", "calling", "wrist",
+        ]
+        .iter()
+        .any(|h| m.contains(h))
+    });
+    let mut posture = (!in_hand).then(PostureDetector::default);
     let judge = |door: &mut DoorDetector, p: (f64, f64), events: &mut Vec<Event>| {
         if wrist_gyro.is_some() {
             events.extend(door.judge(p.0, p.1));
@@ -131,7 +151,13 @@ pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Resu
     for &(t, a) in &grid {
         while k < steps.len() && steps[k].t <= t {
             still.step(steps[k].t);
+            if let Some(p) = &mut posture {
+                p.push_step(steps[k].t);
+            }
             k += 1;
+        }
+        if let Some(p) = &mut posture {
+            events.extend(p.push_acc(t, a));
         }
         // The wrist up to 0.5 s ahead (the judge looks 0.3 s past a period's end).
         while wi < wg.len() && wg[wi].0 <= t + 0.5 {
@@ -157,6 +183,12 @@ pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Resu
     }
     if let Some(p) = still.finish() {
         judge(&mut door, p, &mut events);
+    }
+    if let Some(p) = &mut posture {
+        for s in &steps[k..] {
+            p.push_step(s.t);
+        }
+        events.extend(p.finish());
     }
     // Stairs.
     match phone.stream(SensorKind::Pressure) {

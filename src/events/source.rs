@@ -89,9 +89,9 @@ pub struct EventSettings {
     pub door_min_angle_deg: f64,
     /// Door: with a peak wrist rate of at least this, rad/s.
     pub door_min_peak_rad_s: f64,
-    /// Turn: the walking heading changes by at least this angle, degrees ...
+    /// Turn: the phone turns about the vertical by at least this angle, degrees ...
     pub turn_min_deg: f64,
-    /// ... within this long, s.
+    /// ... at a mean rate of at least `turn_min_deg / turn_within_s` (over one second), s.
     pub turn_within_s: f64,
     /// Stairs: the (2 s smoothed) pressure changes by at least this, hPa (≈ 0.12 hPa per
     /// metre) ...

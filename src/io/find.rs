@@ -57,6 +57,7 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
             let known = [".txt", ".txt.gz", ".json", ".json.gz", ".csv", ".csv.gz"];
             if known.iter().any(|k| name.ends_with(k))
                 && !name.starts_with("readme")
+                && !super::spswhar::is_second_of_pair(&p)
                 && super::detect::detect(&p).is_ok()
             {
                 out.push(p);

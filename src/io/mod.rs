@@ -30,6 +30,7 @@ pub mod senslogs;
 pub mod sensorlog;
 pub mod sensorlogger;
 pub mod sle;
+pub mod spswhar;
 pub(crate) mod table;
 pub(crate) mod text;
 pub mod trajectory;

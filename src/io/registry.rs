@@ -6,6 +6,7 @@ use std::path::Path;
 
 use super::{
     Format, csv, folder, ilc, ipin, oxford, phyphox, senslogs, sensorlog, sensorlogger, sle,
+    spswhar,
 };
 use crate::error::Result;
 use crate::recording::{Device, Recording};
@@ -27,7 +28,7 @@ pub struct Reader {
 }
 
 /// The registry, in the order sniffing tries the formats (the more specific first).
-pub const READERS: [Reader; 10] = [
+pub const READERS: [Reader; 11] = [
     Reader {
         format: Format::Oxford,
         sniff_dir: Some(oxford::looks_like),
@@ -83,6 +84,13 @@ pub const READERS: [Reader; 10] = [
         sniff_head: Some(ipin::sniff),
         read: ipin::read,
         parse: Some(ipin::parse),
+    },
+    Reader {
+        format: Format::SpSwHar,
+        sniff_dir: None,
+        sniff_head: Some(spswhar::sniff),
+        read: spswhar::read,
+        parse: Some(spswhar::parse),
     },
     Reader {
         format: Format::Ilc,

@@ -302,6 +302,25 @@ pub fn seeds(fixtures: &Path) -> Vec<Seed> {
         folder: false,
         files: vec![("log.txt".into(), ipin.into_bytes())],
     });
+    // sp-sw-har: the fixture's pair (first 300 rows each) and its side tables.
+    let har = fixtures.join("sp-sw-har");
+    let mut files = Vec::new();
+    for f in ["s01_01_sp", "s01_01_sw"] {
+        files.push((
+            format!("{f}.csv"),
+            head_lines(&gunzip(&har.join(format!("s01/{f}.csv.gz"))), 300),
+        ));
+    }
+    for f in ["executions_info.csv", "subjects_info.csv"] {
+        let text = std::fs::read(har.join(f)).unwrap();
+        files.push((f.to_string(), head_lines(&text, 8)));
+    }
+    out.push(Seed {
+        name: "sp-sw-har",
+        format: Some(pdr::Format::SpSwHar),
+        folder: false,
+        files,
+    });
     // Maps: a vector plan (metres) with its spec, and a raster spec with its image.
     let gj = br#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":{"type":"MultiPolygon","coordinates":[[[[0,0],[20,0],[20,10],[0,10],[0,0]]]]}},{"type":"Feature","properties":{"name":"shop"},"geometry":{"type":"Polygon","coordinates":[[[2,2],[5,2],[5,5],[2,5],[2,2]]]}}]}"#;
     out.push(Seed {

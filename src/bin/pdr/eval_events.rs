@@ -26,6 +26,11 @@ pub struct EvalArgs {
     /// Matching tolerance, s.
     #[arg(long, default_value_t = 1.0, value_parser = crate::positive)]
     pub tolerance: f64,
+    /// Shift the watch's timestamps by this many seconds before detecting (a test of
+    /// `--watch-offset auto`: on recordings whose devices share a clock, or simulated ones,
+    /// the offset error is then measured against the known shift).
+    #[arg(long, value_name = "S", allow_hyphen_values = true, value_parser = crate::finite)]
+    pub shift_watch: Option<f64>,
     /// Parallel jobs (default: all cores).
     #[arg(long, value_name = "N", value_parser = crate::count)]
     pub jobs: Option<usize>,
@@ -47,7 +52,15 @@ fn go_eval(a: &EvalArgs) -> pdr::Result<u8> {
     let results: Vec<pdr::Result<EventRow>> = paths
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
-        .map(|p| ev_eval::score_recording(&crate::common::read(p, a.format.0)?, &s, a.tolerance))
+        .map(|p| {
+            let mut rec = crate::common::read(p, a.format.0)?;
+            if let Some(dt) = a.shift_watch
+                && !rec.shift_device("watch", dt)
+            {
+                return Err(pdr::Error::invalid(p, "has no watch to shift"));
+            }
+            ev_eval::score_recording(&rec, &s, a.tolerance)
+        })
         .collect();
     let (rows, failures) = crate::batch::partition(&paths, results);
     crate::common::write_rows_csv(a.csv.as_deref(), &rows)?;

@@ -58,8 +58,11 @@ pub fn detect(rec: &pdr::Recording, o: &DetectOpts) -> pdr::Result<pdr::events::
     after_help = "Examples:\n  pdr simulate -o walk && pdr events walk -o events.csv\n  pdr events tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting --wrist phone --json\n\n\
 Output t,type,confidence (t on the phone's clock): still (no step and little motion for ≥ 1 s, \
 at its start), door (the wrist turns through ≥ 120° while the walker stands), turn_left / \
-turn_right (≥ 60° within 2 s), stairs_up / stairs_down (barometer, ≥ 0.25 hPa within 8 s). \
-What could not be detected (no watch, no barometer) is said on stderr."
+turn_right (the phone turns ≥ 60° about the vertical at ≥ 30°/s, from the gyroscope and the \
+accelerometer: no magnetometer needed), stand_up / sit_down (a phone in a pocket: its tilt \
+before or after a walking bout differs from the walking one by ≥ 20°), stairs_up / \
+stairs_down (barometer, ≥ 0.25 hPa within 8 s). What could not be detected (no watch, no \
+barometer) is said on stderr."
 )]
 pub struct Args {
     pub path: PathBuf,

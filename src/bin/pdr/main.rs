@@ -37,8 +37,9 @@ use clap::{Parser, Subcommand};
     about = "Pedestrian dead reckoning: phone (and watch) sensor recordings + a floor plan → the path walked",
     long_about = "Pedestrian dead reckoning: phone (and watch) sensor recordings + a floor plan → the path walked.\n\n\
 Every command reads recordings in any supported format (oxford, sle, senslogs, ilc, csv, folder, \
-sensorlog, phyphox, sensorlogger; .gz \
-is read transparently) and works in SI units on the file's own clock.",
+sensorlog, phyphox, sensorlogger, ipin, sp-sw-har; .gz \
+is read transparently) and works in SI units on the file's own clock. Without a magnetometer \
+(or with --ignore-sensor magnetometer) pdr runs on six axes: the heading is relative to the start.",
     after_help = "Examples:\n  pdr demo\n  pdr info demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr simulate -o walk && pdr track walk --map auto -o walk.csv\n\n\
 Exit codes: 0 success, 1 some inputs of a batch failed, 2 bad input or usage."
 )]
