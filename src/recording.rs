@@ -431,6 +431,29 @@ impl Recording {
         gone.len()
     }
 
+    /// Keeps device `name` alone (e.g. to detect events from a watch by itself): it becomes
+    /// the recording's first device, which every stage reads as the body-worn one. Returns
+    /// whether the device exists (nothing changes when it does not).
+    pub fn only_device(&mut self, name: &str) -> bool {
+        if !self.devices.iter().any(|d| d.name == name) {
+            return false;
+        }
+        let dropped: Vec<String> = self
+            .devices
+            .iter()
+            .filter(|d| d.name != name)
+            .map(|d| d.name.clone())
+            .collect();
+        self.devices.retain(|d| d.name == name);
+        if !dropped.is_empty() {
+            self.notes.push(format!(
+                "{name} alone, as asked: {} left out",
+                dropped.join(", ")
+            ));
+        }
+        true
+    }
+
     /// Moves every timestamp of device `name` by `dt` seconds (to test clock alignment with
     /// a known offset); the metadata's `{name}_shift_s` keeps the total shift. Returns
     /// whether the device exists.

@@ -56,4 +56,28 @@ fn turns_and_posture_changes_on_every_execution() {
         assert!(f(&p[k]["precision"]) >= floor, "{k}: {}", p[k]);
     }
     assert!(f(&p["turn"]["direction_right"]) >= 0.95, "{}", p["turn"]);
+    // The watch alone (measured: turn recall 0.896, precision 0.862, direction 0.995).
+    let w = pooled(&dir, &["--device", "watch"]);
+    assert!(f(&w["turn"]["recall"]) >= 0.8, "{}", w["turn"]);
+    assert!(f(&w["turn"]["precision"]) >= 0.75, "{}", w["turn"]);
+    // The watch's clock shifted by 1.5 s: recovered within 100 ms on 82 % of the
+    // executions (within 50 ms on 71 %; the devices' timestamps differ by ~30 ms).
+    let r = pdr(&[
+        "eval",
+        "events",
+        dir.to_str().unwrap(),
+        "--json",
+        "--shift-watch",
+        "1.5",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let errs: Vec<f64> = v["recordings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| f(&r["offset_error_s"]).abs())
+        .collect();
+    let within = errs.iter().filter(|e| **e < 0.1).count() as f64 / errs.len() as f64;
+    assert!(within >= 0.7, "{within}");
 }

@@ -82,7 +82,12 @@ pub fn detect(rec: &Recording, steps: &[Step], settings: &EventSettings) -> Resu
             let off = match clock {
                 WatchClock::Offset(o) => Some(o),
                 WatchClock::Auto => match w.stream(SensorKind::Accelerometer) {
-                    Some(wa) => match align::estimate(acc, wa, 10.0) {
+                    Some(wa) => match align::estimate(acc, wa, 10.0).or_else(|| {
+                        // A short recording: the rotation rates help.
+                        let pg = phone.stream(SensorKind::Gyroscope)?;
+                        let wg = w.stream(SensorKind::Gyroscope)?;
+                        align::estimate_short((acc, pg), (wa, wg), 10.0)
+                    }) {
                         Some(o) => {
                             confidence = Some(o.confidence);
                             notes.push(format!(

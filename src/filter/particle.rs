@@ -74,6 +74,11 @@ pub struct PfSettings {
     /// The spread of a landmark event's position around its mapped landmark, m (the
     /// Gaussian of thesis Fig. 3-4b).
     pub landmark_sd_m: f64,
+    /// The measured headings are relative to an unknown start direction (a six-axis
+    /// attitude): the offset starts uniform; set by [`PfSettings::with_unknown_heading`],
+    /// not a setting.
+    #[serde(skip)]
+    pub unknown_heading: bool,
 }
 
 impl Default for PfSettings {
@@ -105,6 +110,7 @@ impl Default for PfSettings {
             smoothing: Smoothing::Off,
             max_wall_passes: 3,
             landmark_sd_m: 1.5,
+            unknown_heading: false,
         }
     }
 }
@@ -160,10 +166,19 @@ pub struct ParticleFilter {
 impl PfSettings {
     /// The settings for headings relative to an unknown start direction (a six-axis
     /// attitude): the heading offset starts uniform (a wrapped normal of σ = 180° is flat to
-    /// 0.7 %), unless the start gives a heading.
+    /// 0.7 %), unless the start gives a heading; a re-seeded cloud keeps the offset it had.
     pub fn with_unknown_heading(mut self) -> Self {
-        self.offset_sd_deg = self.offset_sd_deg.max(180.0);
+        self.unknown_heading = true;
         self
+    }
+
+    /// The initial spread of the offset, degrees.
+    fn start_offset_sd(&self) -> f64 {
+        if self.unknown_heading {
+            180.0
+        } else {
+            self.offset_sd_deg
+        }
     }
 }
 
@@ -193,7 +208,7 @@ impl ParticleFilter {
         };
         let mut pf = Self::empty(settings, centre)?;
         match start {
-            Start::Point(c) => pf.seed_around(*c, pf.s.start_radius_m, grid),
+            Start::Point(c) => pf.seed_start(*c, pf.s.start_radius_m, grid),
             Start::Pose(c, heading) => {
                 // The offset that turns the measured heading into the known one, known to
                 // a few degrees.
@@ -305,8 +320,27 @@ impl ParticleFilter {
         out
     }
 
+    /// The start: a disc around `c`.
+    fn seed_start(&mut self, c: [f64; 2], radius: f64, grid: &Grid) {
+        self.seed(c, radius, 0.0, self.s.start_offset_sd(), grid);
+    }
+
+    /// A re-seed around `c`: with an unknown start heading, around the offset the cloud has
+    /// learnt (its circular mean), else around 0 as at the start.
     fn seed_around(&mut self, c: [f64; 2], radius: f64, grid: &Grid) {
-        self.seed(c, radius, 0.0, self.s.offset_sd_deg, grid);
+        let mean = if self.s.unknown_heading {
+            let (s, c) = self.particles.iter().fold((0.0, 0.0), |(s, c), p| {
+                (s + p.w.abs() * p.sin_off, c + p.w.abs() * p.cos_off)
+            });
+            if s == 0.0 && c == 0.0 {
+                0.0
+            } else {
+                s.atan2(c)
+            }
+        } else {
+            0.0
+        };
+        self.seed(c, radius, mean, self.s.offset_sd_deg, grid);
     }
 
     /// Particles uniformly over the free cells of the whole map (global localisation).
@@ -321,7 +355,7 @@ impl ParticleFilter {
                 ]
             },
             0.0,
-            self.s.offset_sd_deg,
+            self.s.start_offset_sd(),
             grid,
         );
     }

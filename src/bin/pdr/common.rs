@@ -9,9 +9,17 @@ use pdr::steps::DetectorSettings;
 /// The sensors `--ignore-sensor` leaves out of every recording read (set once in `main`).
 static IGNORED: std::sync::OnceLock<Vec<SensorKind>> = std::sync::OnceLock::new();
 
+/// The device `--device` keeps alone (set once in `main`).
+static ONLY: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+
 /// Sets the sensors every recording is read without.
 pub fn ignore_sensors(kinds: Vec<SensorKind>) {
     let _ = IGNORED.set(kinds);
+}
+
+/// Sets the one device every recording is read with.
+pub fn only_device(name: Option<String>) {
+    let _ = ONLY.set(name);
 }
 
 /// Reads a recording (the library's reader), without the sensors `--ignore-sensor` named.
@@ -19,6 +27,18 @@ pub fn read(path: &Path, format: Option<pdr::Format>) -> Result<Recording, Error
     let mut rec = pdr::io::read(path, format)?;
     if let Some(k) = IGNORED.get().filter(|k| !k.is_empty()) {
         rec.ignore(k);
+    }
+    if let Some(Some(name)) = ONLY.get()
+        && !rec.only_device(name)
+    {
+        let have: Vec<&str> = rec.devices.iter().map(|d| d.name.as_str()).collect();
+        return Err(Error::invalid(
+            path,
+            format!(
+                "has no device '{name}' (--device); it has {}",
+                have.join(", ")
+            ),
+        ));
     }
     Ok(rec)
 }

@@ -51,6 +51,10 @@ struct Cli {
     /// the two on the same walks. Also gyroscope, accelerometer, barometer or a stream name.
     #[arg(long, global = true, value_name = "SENSOR")]
     ignore_sensor: Vec<parse::IgnoredSensor>,
+    /// Read every recording with this device alone (`watch`, `phone`): it takes the
+    /// phone's place, e.g. to detect turns from the watch by itself.
+    #[arg(long, global = true, value_name = "NAME")]
+    device: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -95,6 +99,7 @@ fn main() -> ExitCode {
     }
     let cli = Cli::parse();
     common::ignore_sensors(cli.ignore_sensor.into_iter().flat_map(|s| s.0).collect());
+    common::only_device(cli.device);
     let code = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Demo(a) => demo::run(a),
