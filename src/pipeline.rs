@@ -181,8 +181,17 @@ impl StepsAndHeadings {
         let mut track = vec![first];
         let mut smoothed = vec![first];
         let mut snapshots = Vec::new();
+        let n = self.steps.len();
         // Steps before the start do not move the estimate (as in the tracker).
-        for s in self.steps.iter().filter(|s| s.t >= input.t0) {
+        for (k, s) in self
+            .steps
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.t >= input.t0)
+        {
+            if let Some(report) = input.progress {
+                report(k + 1, n);
+            }
             if let Some(p) = f.step(s) {
                 track.push(p);
                 if input.snapshot > 0 {
@@ -213,6 +222,22 @@ pub struct FilterInput<'a> {
     pub pf: &'a crate::filter::PfSettings,
     /// Keep up to this many particles' positions per step (for reports); 0: none.
     pub snapshot: usize,
+    /// Called before each step with (steps done, steps in all), for long runs.
+    pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+}
+
+/// A progress report for long work: called with (done, total).
+#[derive(Clone, Default)]
+pub struct Progress(pub Option<Arc<dyn Fn(usize, usize) + Send + Sync>>);
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Progress(on)"
+        } else {
+            "Progress(off)"
+        })
+    }
 }
 
 /// What [`StepsAndHeadings::filter`] produced.
@@ -245,6 +270,8 @@ pub struct TrackJob {
     pub events: EventSource,
     /// Keep up to this many particles' positions per step (for reports); 0: none.
     pub snapshot: usize,
+    /// Told how far the particle filter has got, step by step.
+    pub progress: Progress,
 }
 
 /// What [`track`] produced.
@@ -291,15 +318,22 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
                 .chain(&job.extra_landmarks)
                 .cloned()
                 .collect();
-            Some(sh.filter(&FilterInput {
-                start: start.filter,
-                t0: start.t0,
-                map,
-                landmarks: &landmarks,
-                events: &events,
-                pf: &job.options.settings.filter,
-                snapshot: job.snapshot,
-            })?)
+            Some(
+                sh.filter(&FilterInput {
+                    start: start.filter,
+                    t0: start.t0,
+                    map,
+                    landmarks: &landmarks,
+                    events: &events,
+                    pf: &job.options.settings.filter,
+                    snapshot: job.snapshot,
+                    progress: job
+                        .progress
+                        .0
+                        .as_deref()
+                        .map(|f| f as &(dyn Fn(usize, usize) + Sync)),
+                })?,
+            )
         }
         None => None,
     };

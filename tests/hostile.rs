@@ -545,3 +545,30 @@ fn a_start_anywhere_without_a_map_is_an_error() {
         .to_string();
     assert!(e.contains("needs a map"), "{e}");
 }
+
+/// Large-but-valid work tells how far it is: the particle filter reports every step.
+#[test]
+fn a_long_filter_run_reports_its_progress() {
+    use std::sync::{Arc, Mutex};
+    let p =
+        Path::new("tests/fixtures/ilc/site1/B1/path_data_files/5dda38729191710006b57350.txt.gz");
+    let rec = pdr::io::read(p, None).unwrap();
+    let map = pdr::pipeline::map_for(&rec, Path::new("auto")).unwrap();
+    let seen: Arc<Mutex<Vec<(usize, usize)>>> = Arc::default();
+    let s = seen.clone();
+    let mut job = pdr::pipeline::TrackJob {
+        start: pdr::filter::StartSpec::FirstWaypoint,
+        progress: pdr::pipeline::Progress(Some(Arc::new(move |k, n| {
+            s.lock().unwrap().push((k, n))
+        }))),
+        ..Default::default()
+    };
+    job.options.settings.filter.particles = 300;
+    let run = pdr::pipeline::track(&rec, &job, Some(Arc::new(map))).unwrap();
+    let seen = seen.lock().unwrap();
+    let n = run.sh.steps.len();
+    assert!(seen.len() >= n / 2, "{} reports for {n} steps", seen.len());
+    assert!(seen.iter().all(|&(k, total)| total == n && k <= n));
+    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0), "in order");
+    assert_eq!(seen.last().unwrap().0, n);
+}

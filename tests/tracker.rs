@@ -139,6 +139,7 @@ fn check(trace: &Path, floor: &Path) {
             events: &[],
             pf: &pf,
             snapshot: 0,
+            progress: None,
         })
         .unwrap();
     let mut setup = pipeline::setup_for(&rec, &o);

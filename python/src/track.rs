@@ -107,6 +107,7 @@ pub fn job(
         },
         events,
         snapshot: 0,
+        progress: Default::default(),
     })
 }
 

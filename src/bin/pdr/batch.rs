@@ -47,6 +47,25 @@ pub fn finish_batch(r: Result<u8, Error>) -> u8 {
     })
 }
 
+/// A progress bar for one long particle-filter run (`particles` of them, from 100 000 on,
+/// with a map) on stderr when it is a terminal; `None` otherwise.
+pub fn work_bar(particles: usize, map: bool, what: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !map || particles < 100_000 || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = indicatif::ProgressBar::new(0);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} {elapsed} (eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    Some(pb)
+}
+
 /// A progress bar for a batch of `n` recordings on stderr, drawn only when stderr is a
 /// terminal (quiet when piped or in CI).
 pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {

@@ -40,10 +40,26 @@ pub fn run(a: Args) -> u8 {
 
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
-    let job = a.opts.job(pdr::filter::Smoothing::Off)?;
+    let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
     let rec = crate::common::read(&a.path, a.format.0)?;
     let map = a.opts.map(&rec, &MapCache::default())?;
+    // Long filter runs (many particles) show how far they are, on a terminal.
+    let bar = crate::batch::work_bar(
+        job.options.settings.filter.particles,
+        map.is_some(),
+        "particle filter: steps",
+    );
+    if let Some(pb) = &bar {
+        let pb = pb.clone();
+        job.progress = pipeline::Progress(Some(std::sync::Arc::new(move |k, n| {
+            pb.set_length(n as u64);
+            pb.set_position(k as u64);
+        })));
+    }
     let run = pipeline::track(&rec, &job, map.clone())?;
+    if let Some(pb) = bar {
+        pb.finish_and_clear();
+    }
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }

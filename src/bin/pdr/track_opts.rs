@@ -137,6 +137,7 @@ impl TrackOpts {
             },
             events,
             snapshot: 0,
+            progress: Default::default(),
         })
     }
 
