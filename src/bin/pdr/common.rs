@@ -24,7 +24,13 @@ pub fn only_device(name: Option<String>) {
 
 /// Reads a recording (the library's reader), without the sensors `--ignore-sensor` named.
 pub fn read(path: &Path, format: Option<pdr::Format>) -> Result<Recording, Error> {
-    let mut rec = pdr::io::read(path, format)?;
+    as_asked(pdr::io::read(path, format)?)
+}
+
+/// A recording as `--ignore-sensor` and `--device` ask for it.
+pub fn as_asked(mut rec: Recording) -> Result<Recording, Error> {
+    let path = rec.source.clone();
+    let path = path.as_path();
     if let Some(k) = IGNORED.get().filter(|k| !k.is_empty()) {
         rec.ignore(k);
     }

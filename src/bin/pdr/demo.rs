@@ -35,7 +35,11 @@ pub fn run(a: Args) -> u8 {
 }
 
 fn go(a: Args) -> pdr::Result<()> {
-    let rec = pdr::io::read_bytes(Path::new(SAMPLE_NAME), SAMPLE.to_vec(), None)?;
+    let rec = crate::common::as_asked(pdr::io::read_bytes(
+        Path::new(SAMPLE_NAME),
+        SAMPLE.to_vec(),
+        None,
+    )?)?;
     if a.info {
         crate::info::print_summaries(&[RecordingSummary::of(&rec)], a.json, false);
         return Ok(());
