@@ -138,3 +138,20 @@ def test_dask_on_the_shared_site1_traces_equals_the_cli(cli):
     assert len(got["recordings"]) >= 100
     # The track issue's floor: the filter's pooled mean on site1 under 3.5 m.
     assert got["pooled"]["filter"]["all"]["mean"] < 3.5
+
+
+def test_six_axis_streaming_tracker_needs_no_magnetometer():
+    rec = pdr.read(ILC_TRACE)
+    t0, x0, y0 = rec.truth.waypoints[0]
+    s = pdr.Settings(filter={"particles": 500})
+    tr = pdr.Tracker(s, pdr.load_map(ILC_B1), start=(x0, y0), t0=t0, six_axis=True)
+    ups = []
+    push = (tr.push_gyro, tr.push_accel)
+    for t, order, v in merged(rec):
+        if order < 2:  # the magnetometer left out
+            ups += push[order](t, v)
+    ups += tr.finish()
+    steps = [u for u in ups if isinstance(u, pdr.StepUpdate)]
+    filtered = [u for u in ups if isinstance(u, pdr.PoseUpdate) and u.kind == "filtered"]
+    assert len(steps) > 20 and all(u.heading is not None for u in steps[2:])
+    assert len(filtered) > 20
