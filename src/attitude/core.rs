@@ -19,6 +19,17 @@ const MAX_GYRO_DT_S: f64 = 0.5;
 /// 2018).
 const STABILITY_S: f64 = 1.0;
 
+/// Still periods for the gyroscope's bias: this long ...
+const STILL_S: f64 = 1.0;
+/// ... with every axis's rate varying by less than this (sd), rad/s ...
+const STILL_GYRO_SD: f64 = 0.035;
+/// ... its mean (the bias) under this, rad/s (5.7°/s; a steadier turn is no bias) ...
+const STILL_MAX_BIAS: f64 = 0.15;
+/// ... and |a| varying by less than this (sd), m/s².
+const STILL_ACC_SD: f64 = 0.2;
+/// The bias estimate follows the still periods' means with this time constant, s.
+const BIAS_TAU_S: f64 = 2.0;
+
 #[derive(Clone, Debug)]
 pub(crate) struct Core {
     pub(crate) s: EkfSettings,
@@ -33,6 +44,11 @@ pub(crate) struct Core {
     first_dts: Vec<f64>,
     /// Samples in [`STABILITY_S`] at the magnetometer's measured rate.
     window: Option<usize>,
+    /// The last [`STILL_S`] of gyroscope samples (raw) and of |a|.
+    still_gyro: VecDeque<(f64, Vector3<f64>)>,
+    still_acc: VecDeque<(f64, f64)>,
+    /// The gyroscope bias learnt in still periods, rad/s.
+    pub(crate) bias: Vector3<f64>,
 }
 
 impl Core {
@@ -51,7 +67,68 @@ impl Core {
             recent_norms: VecDeque::new(),
             first_dts: Vec::new(),
             window: None,
+            still_gyro: VecDeque::new(),
+            still_acc: VecDeque::new(),
+            bias: Vector3::zeros(),
         })
+    }
+
+    /// An accelerometer sample's magnitude, for the still test.
+    pub(crate) fn note_acc(&mut self, t: f64, a: &Vector3<f64>) {
+        if !self.s.still_gyro_bias {
+            return;
+        }
+        self.still_acc.push_back((t, a.norm()));
+        while self.still_acc.front().is_some_and(|x| t - x.0 > STILL_S) {
+            self.still_acc.pop_front();
+        }
+    }
+
+    /// A gyroscope sample less the bias learnt so far; while the phone lies or is held
+    /// still (every axis's rate steady and small over the last second, |a| steady), the
+    /// bias follows the mean rate (time constant [`BIAS_TAU_S`]).
+    pub(crate) fn unbias(&mut self, t: f64, w: [f64; 3]) -> [f64; 3] {
+        if !self.s.still_gyro_bias {
+            return w;
+        }
+        let w = Vector3::from(w);
+        let dt = self.still_gyro.back().map_or(0.0, |b| t - b.0);
+        if !(0.0..MAX_GYRO_DT_S).contains(&dt) {
+            self.still_gyro.clear();
+        }
+        self.still_gyro.push_back((t, w));
+        while self.still_gyro.front().is_some_and(|x| t - x.0 > STILL_S) {
+            self.still_gyro.pop_front();
+        }
+        let span = t - self.still_gyro.front().map_or(t, |x| x.0);
+        let n = self.still_gyro.len() as f64;
+        if span >= 0.9 * STILL_S && n >= 10.0 && self.still_acc.len() >= 5 {
+            let mean = self.still_gyro.iter().map(|x| x.1).sum::<Vector3<f64>>() / n;
+            let var = self
+                .still_gyro
+                .iter()
+                .map(|x| (x.1 - mean).component_mul(&(x.1 - mean)))
+                .sum::<Vector3<f64>>()
+                / n;
+            let na = self.still_acc.len() as f64;
+            let ma = self.still_acc.iter().map(|x| x.1).sum::<f64>() / na;
+            let va = self
+                .still_acc
+                .iter()
+                .map(|x| (x.1 - ma).powi(2))
+                .sum::<f64>()
+                / na;
+            if var.max() < STILL_GYRO_SD.powi(2)
+                && mean.norm() < STILL_MAX_BIAS
+                && va < STILL_ACC_SD.powi(2)
+                && dt > 0.0
+            {
+                let k = (dt / BIAS_TAU_S).min(1.0);
+                self.bias += k * (mean - self.bias);
+            }
+        }
+        let c = w - self.bias;
+        [c.x, c.y, c.z]
     }
 
     /// Skips the initial averaging: the filter starts from a known field.

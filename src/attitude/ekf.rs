@@ -90,6 +90,10 @@ pub struct EkfSettings {
     pub init_window_s: f64,
     /// Initial standard deviation of each quaternion component.
     pub init_sd: f64,
+    /// Learn the gyroscope's bias while the phone is still (every axis steady within
+    /// 0.02 rad/s and |a| within 0.1 m/s² over 1 s, the mean rate under 0.1 rad/s) and
+    /// subtract it.
+    pub still_gyro_bias: bool,
 }
 
 impl Default for EkfSettings {
@@ -119,6 +123,7 @@ impl Default for EkfSettings {
             mag_soft_innovation_deg: 0.0,
             init_window_s: 0.5,
             init_sd: 0.3,
+            still_gyro_bias: true,
         }
     }
 }
@@ -146,6 +151,7 @@ impl EkfSettings {
             mag_soft_innovation_deg: 0.0,
             init_window_s: 0.5,
             init_sd: 0.1,
+            still_gyro_bias: false,
         }
     }
 
@@ -292,6 +298,7 @@ impl AttitudeEkf {
 
     /// A gyroscope sample (rad/s, bias removed): the time update.
     pub fn gyro(&mut self, t: f64, w: [f64; 3]) {
+        let w = self.core.unbias(t, w);
         let Some(dt) = self.core.gyro_dt(t) else {
             return;
         };
@@ -310,6 +317,7 @@ impl AttitudeEkf {
     /// An accelerometer sample (m/s², with gravity).
     pub fn acc(&mut self, t: f64, a: [f64; 3]) {
         let a = Vector3::new(a[0], a[1], a[2]);
+        self.core.note_acc(t, &a);
         if self.initialising(t, Some(a), None) {
             return;
         }

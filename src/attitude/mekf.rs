@@ -79,6 +79,7 @@ impl DeviationEkf {
     }
 
     pub fn gyro(&mut self, t: f64, w: [f64; 3]) {
+        let w = self.core.unbias(t, w);
         let Some(dt) = self.core.gyro_dt(t) else {
             return;
         };
@@ -95,6 +96,7 @@ impl DeviationEkf {
 
     pub fn acc(&mut self, t: f64, a: [f64; 3]) {
         let a = Vector3::new(a[0], a[1], a[2]);
+        self.core.note_acc(t, &a);
         if self.initialising(t, Some(a), None) {
             return;
         }
@@ -416,5 +418,41 @@ mod six_axis_tests {
         assert!(!s.relative_heading && s.mag_aligned, "{s:?}");
         let yaw = quat::yaw_between(&f.attitude().unwrap(), &truth).to_degrees();
         assert!(yaw < 0.5, "heading {yaw}° from north after the alignment");
+    }
+
+    #[test]
+    fn a_still_phone_teaches_the_gyroscope_bias() {
+        let bias = [0.01, -0.02, 0.06];
+        let mut rng = 12345u64;
+        let mut noise = || {
+            // A small deterministic jitter (xorshift), ±0.005 rad/s.
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng % 1000) as f64 / 1000.0 * 0.01 - 0.005
+        };
+        for (still_bias, drift_max) in [(true, 1.0), (false, 60.0)] {
+            let s = EkfSettings {
+                still_gyro_bias: still_bias,
+                ..EkfSettings::default()
+            };
+            let mut f = Filter::new(&s).unwrap();
+            f.six_axis();
+            let mut first = None;
+            for i in 0..(200 * 60) {
+                let t = i as f64 * 0.005;
+                f.gyro(t, [bias[0] + noise(), bias[1] + noise(), bias[2] + noise()]);
+                f.acc(t, [0.0, 0.0, 9.81]);
+                if t >= 10.0 && first.is_none() {
+                    first = f.attitude();
+                }
+            }
+            let drift = quat::yaw_between(&f.attitude().unwrap(), &first.unwrap()).to_degrees();
+            if still_bias {
+                assert!(drift < drift_max, "learnt: drifted {drift}° in 50 s");
+            } else {
+                assert!(drift > drift_max, "not learnt: drifted only {drift}°");
+            }
+        }
     }
 }
