@@ -316,6 +316,8 @@ pub fn check_attitude(s: &EkfSettings) -> Result<()> {
         ),
         ("attitude.init_window_s", s.init_window_s, 1e-3, 60.0),
         ("attitude.init_sd", s.init_sd, 1e-4, 10.0),
+        ("attitude.gyro_bias_sd", s.gyro_bias_sd, 0.0, 1.0),
+        ("attitude.gyro_bias_walk", s.gyro_bias_walk, 0.0, 0.1),
     ] {
         range(k, v, lo, hi)?;
     }

@@ -94,6 +94,12 @@ pub struct EkfSettings {
     /// 0.02 rad/s and |a| within 0.1 m/s² over 1 s, the mean rate under 0.1 rad/s) and
     /// subtract it.
     pub still_gyro_bias: bool,
+    /// The gyroscope's bias as a state of the filter (deviation filter only): its initial
+    /// sd, rad/s per axis; 0: no bias state. Gravity makes the horizontal part observable,
+    /// the magnetometer the vertical part.
+    pub gyro_bias_sd: f64,
+    /// ... and its random walk, rad/s per √s.
+    pub gyro_bias_walk: f64,
 }
 
 impl Default for EkfSettings {
@@ -124,6 +130,8 @@ impl Default for EkfSettings {
             init_window_s: 0.5,
             init_sd: 0.3,
             still_gyro_bias: true,
+            gyro_bias_sd: 0.0,
+            gyro_bias_walk: 0.0,
         }
     }
 }
@@ -152,6 +160,8 @@ impl EkfSettings {
             init_window_s: 0.5,
             init_sd: 0.1,
             still_gyro_bias: false,
+            gyro_bias_sd: 0.0,
+            gyro_bias_walk: 0.0,
         }
     }
 

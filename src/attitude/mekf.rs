@@ -33,6 +33,13 @@ use crate::math::skew;
 pub struct DeviationEkf {
     q: Vector4<f64>,
     p: Matrix3<f64>,
+    /// With a bias state: the bias estimate (rad/s, body), the covariance between the
+    /// deviation and the bias, and the bias's own (all zero without: the filter is then
+    /// the 3-state one exactly).
+    b: Vector3<f64>,
+    p_eb: Matrix3<f64>,
+    p_bb: Matrix3<f64>,
+    bias_state: bool,
     /// Initialisation, clocks, gates and the field reference (shared with the other filter).
     core: Core,
 }
@@ -46,6 +53,10 @@ impl DeviationEkf {
             // The initial heading comes from one field sample average: as uncertain as a
             // disturbed field can make it.
             p: Matrix3::from_diagonal(&Vector3::new(sd * sd, sd * sd, 1.0)),
+            b: Vector3::zeros(),
+            p_eb: Matrix3::zeros(),
+            p_bb: Matrix3::identity() * settings.gyro_bias_sd.powi(2),
+            bias_state: settings.gyro_bias_sd > 0.0,
             core,
         })
     }
@@ -84,6 +95,15 @@ impl DeviationEkf {
             return;
         };
         let w = Vector3::new(w[0], w[1], w[2]);
+        if self.bias_state {
+            // F = [[I, −T R̃], [0, I]]: a bias error turns the estimate in the earth frame.
+            let tr = quat::rotation(&self.q) * dt;
+            let cross = tr * self.p_eb.transpose();
+            self.p += -cross - cross.transpose() + tr * self.p_bb * tr.transpose();
+            self.p_eb -= tr * self.p_bb;
+            self.p_bb += Matrix3::identity() * (self.core.s.gyro_bias_walk.powi(2) * dt);
+        }
+        let w = if self.bias_state { w - self.b } else { w };
         let dq = quat::exp(&(0.5 * dt * w));
         self.q = quat::right(&dq) * self.q;
         self.q /= self.q.norm();
@@ -173,6 +193,12 @@ impl DeviationEkf {
         }
         let k = self.p.column(2) / s;
         let eta = k * innovation;
+        if self.bias_state {
+            let kb: Vector3<f64> = self.p_eb.row(2).transpose() / s;
+            self.b += kb * innovation;
+            self.p_eb -= k * kb.transpose() * s;
+            self.p_bb -= kb * kb.transpose() * s;
+        }
         let hrow = RowVector3::new(0.0, 0.0, 1.0);
         self.p -= k * (hrow * self.p);
         self.reset(&eta);
@@ -208,6 +234,13 @@ impl DeviationEkf {
     ) {
         let k: SMatrix<f64, 3, 3> = self.p * h.transpose() * s_inv;
         let eta = k * nu;
+        if self.bias_state {
+            let kb = self.p_eb.transpose() * h.transpose() * s_inv;
+            self.b += kb * nu;
+            self.p_eb -= k * s * kb.transpose();
+            self.p_bb -= kb * s * kb.transpose();
+            self.p_bb = 0.5 * (self.p_bb + self.p_bb.transpose());
+        }
         self.p -= k * s * k.transpose();
         self.p = 0.5 * (self.p + self.p.transpose());
         self.reset(&eta);
@@ -236,6 +269,10 @@ mod tests {
     const B: f64 = 42.0;
 
     fn field() -> FieldRef {
+        tests_field()
+    }
+
+    pub(super) fn tests_field() -> FieldRef {
         FieldRef {
             magnitude: B,
             dip: DIP.to_radians(),
@@ -359,6 +396,8 @@ mod tests {
 #[cfg(test)]
 mod six_axis_tests {
     use super::*;
+    const DIP: f64 = 58.0;
+    const B: f64 = 42.0;
     use crate::attitude::ekf::EkfSettings;
     use crate::attitude::run::Filter;
 
@@ -454,5 +493,53 @@ mod six_axis_tests {
                 assert!(drift > drift_max, "not learnt: drifted only {drift}°");
             }
         }
+    }
+
+    /// A phone turning about several axes with a gyroscope biased by 0.05 rad/s on every
+    /// axis: with the bias state the filter learns it and the attitude stays right; without
+    /// it the error grows.
+    #[test]
+    fn the_bias_state_learns_a_constant_gyroscope_bias() {
+        let d = DIP.to_radians();
+        let field = Vector3::new(0.0, B * d.cos(), -B * d.sin());
+        let run = |bias_sd: f64| {
+            let s = EkfSettings {
+                gyro_bias_sd: bias_sd,
+                gyro_bias_walk: 1e-5,
+                still_gyro_bias: false,
+                ..EkfSettings::default()
+            };
+            let mut f = DeviationEkf::new(s)
+                .unwrap()
+                .with_initial(UnitQuaternion::identity(), super::tests::tests_field());
+            let mut q = UnitQuaternion::identity();
+            let mut worst: f64 = 0.0;
+            for i in 0..(100 * 120) {
+                let t = i as f64 * 0.01;
+                // A slow tumble: rates about every body axis.
+                let w = Vector3::new(
+                    0.3 * (0.5 * t).sin(),
+                    0.2 * (0.3 * t).cos(),
+                    0.25 * (0.2 * t).sin(),
+                );
+                q *= UnitQuaternion::from_scaled_axis(w * 0.01);
+                f.gyro(t, [w.x + 0.05, w.y + 0.05, w.z + 0.05]);
+                let g = q.inverse() * Vector3::new(0.0, 0.0, 9.81);
+                f.acc(t, [g.x, g.y, g.z]);
+                if i % 2 == 0 {
+                    let m = q.inverse() * field;
+                    f.mag(t, [m.x, m.y, m.z]);
+                }
+                if t > 60.0 {
+                    worst = worst.max(quat::angle_between(&f.attitude().unwrap(), &q).to_degrees());
+                }
+            }
+            (worst, f.b)
+        };
+        let (with, b) = run(0.05);
+        assert!(with < 3.0, "with the bias state: {with}° (bias {b})");
+        assert!((b - Vector3::repeat(0.05)).norm() < 0.01, "{b}");
+        let (without, _) = run(0.0);
+        assert!(without > 2.0 * with, "without: {without}°, with: {with}°");
     }
 }
