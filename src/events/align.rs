@@ -65,6 +65,17 @@ fn corr(a: &[f64], b: &[f64], lag: i64) -> f64 {
     }
 }
 
+/// Where the parabola through three equally spaced values peaks, from the middle one, in
+/// samples (within ±0.5; 0 when they do not bend down).
+fn parabolic_peak(c0: f64, c1: f64, c2: f64) -> f64 {
+    let denom = c0 - 2.0 * c1 + c2;
+    if denom < 0.0 {
+        (0.5 * (c0 - c2) / denom).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
+}
+
 /// The least overlap [`estimate_short`] works with, s.
 pub const MIN_SHORT_S: f64 = 8.0;
 
@@ -105,13 +116,7 @@ pub fn estimate_short(
     let score = |lag: i64| corr(&pa, &wa, lag) + corr(&pg, &wg, lag + gyro_shift.round() as i64);
     let best = (base - span..=base + span).max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
     let (c0, c1, c2) = (score(best - 1), score(best), score(best + 1));
-    let denom = c0 - 2.0 * c1 + c2;
-    let frac = if denom < 0.0 {
-        (0.5 * (c0 - c2) / denom).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    };
-    let lag = best as f64 + frac;
+    let lag = best as f64 + parabolic_peak(c0, c1, c2);
     Some(Offset {
         offset_s: twa + lag / FS - tpa,
         confidence: (0.5 * c1).clamp(0.0, 1.0),
@@ -155,13 +160,7 @@ pub fn estimate(phone_acc: &Stream, watch_acc: &Stream, max_lag_s: f64) -> Optio
         corr(&pm, &wm, fine),
         corr(&pm, &wm, fine + 1),
     );
-    let denom = c0 - 2.0 * c1 + c2;
-    let frac = if denom < 0.0 {
-        (0.5 * (c0 - c2) / denom).clamp(-0.5, 0.5)
-    } else {
-        0.0
-    };
-    let lag = fine as f64 + frac;
+    let lag = fine as f64 + parabolic_peak(c0, c1, c2);
     // Sample i of the phone is at tp + i/FS (phone clock); sample i + lag of the watch at
     // tw + (i + lag)/FS (watch clock): the offset is their difference.
     let offset_s = tw + lag / FS - tp;
