@@ -41,6 +41,25 @@ fn the_fixture_execution_has_its_turns_and_posture_changes() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stdout.lines().count() > 5, "{}", r.stdout);
+    // A device the recording lacks is an error naming the file and what it has.
+    let r = pdr(&["events", rec_path.to_str().unwrap(), "--device", "glasses"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("s01_01_sp.csv.gz") && r.stderr.contains("it has phone, watch"),
+        "{}",
+        r.stderr
+    );
+    // A broken line of the pair is an error at its file and line.
+    let dir2 = tempfile::tempdir().unwrap();
+    let bad = dir2.path().join("s09_09_sp.csv");
+    std::fs::write(
+        &bad,
+        "x_acc,y_acc,z_acc,x_gyro,y_gyro,z_gyro,timestamp,label\n1,2,3,0,0,0,1000,SEATED\n1,2,x,0,0,0,1010,SEATED\n",
+    )
+    .unwrap();
+    let r = pdr(&["info", bad.to_str().unwrap()]);
+    assert_ne!(r.code, 0);
+    assert!(r.stderr.contains("s09_09_sp.csv:3:"), "{}", r.stderr);
 }
 
 #[test]
