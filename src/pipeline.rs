@@ -265,6 +265,8 @@ impl FilterRun {
 pub struct TrackJob {
     pub options: Options,
     pub start: StartSpec,
+    /// The start's time on the recording's clock, instead of the one the start gives.
+    pub start_time: Option<f64>,
     /// Landmarks besides the map's own.
     pub extra_landmarks: Vec<crate::map::Landmark>,
     pub events: EventSource,
@@ -296,7 +298,10 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
             "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
         ));
     }
-    let start = job.start.resolve(rec)?;
+    let mut start = job.start.resolve(rec)?;
+    if let Some(t) = job.start_time {
+        start.t0 = start_time_within(rec, t)?;
+    }
     let mut warnings = Vec::new();
     if let Some(map) = &map {
         // A start the user gives must be walkable; a surveyed first waypoint need not be.
@@ -388,6 +393,20 @@ impl TrackRun {
         .chain(s.events_ignored.iter().map(|w| format!("  ignored: {w}")))
         .collect()
     }
+}
+
+/// A start time `t` checked against the recording's accelerometer: within its samples.
+pub fn start_time_within(rec: &Recording, t: f64) -> Result<f64> {
+    let acc = rec.require(SensorKind::Accelerometer)?;
+    let (Some(&a), Some(&b)) = (acc.t.first(), acc.t.last()) else {
+        return Err(Error::invalid(&rec.source, "has no accelerometer samples"));
+    };
+    if !(t.is_finite() && t >= a && t <= b) {
+        return Err(Error::Settings(format!(
+            "the start time {t} s is outside the recording, whose samples run from {a} to {b} s (the file's clock)"
+        )));
+    }
+    Ok(t)
 }
 
 /// The recording's first waypoint (position and time), for `--start first-waypoint`.

@@ -455,3 +455,44 @@ fn one_settings_file_and_flags_over_it() {
     assert_eq!(e.code, 2);
     assert!(e.stderr.contains("filter.particles"), "{}", e.stderr);
 }
+
+/// `--start-time T` starts the walk at T: nothing before it moves the estimate; a time
+/// outside the recording is an error that says its span.
+#[test]
+fn a_start_time_holds_the_estimate_until_then() {
+    let f = common::fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let rows = |extra: &[&str]| -> Vec<Vec<f64>> {
+        let mut a = vec!["track", f.to_str().unwrap(), "--no-map", "--start", "0,0"];
+        a.extend_from_slice(extra);
+        let r = common::pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.stdout
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    let all = rows(&[]);
+    let t = all[0][0] + 17.0;
+    let late = rows(&["--start-time", &t.to_string()]);
+    assert_eq!(late[0][0], t);
+    assert_eq!((late[0][1], late[0][2]), (0.0, 0.0));
+    // The path after the start: the same steps as the whole walk's from then on.
+    let moved = late.iter().filter(|r| r[1].hypot(r[2]) > 0.0).count();
+    let after = all.iter().filter(|r| r[0] > t).count();
+    assert!(
+        moved > 10 && moved <= after,
+        "{moved} moving rows, {after} steps after {t}"
+    );
+    let r = common::pdr(&[
+        "track",
+        f.to_str().unwrap(),
+        "--no-map",
+        "--start",
+        "0,0",
+        "--start-time",
+        "5",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("outside the recording"), "{}", r.stderr);
+}

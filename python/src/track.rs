@@ -101,6 +101,7 @@ pub fn job(
             height_m,
         },
         start,
+        start_time: None,
         extra_landmarks: match landmarks {
             Some(p) => pdr::map::landmarks::load(&p)?,
             None => Vec::new(),

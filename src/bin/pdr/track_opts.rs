@@ -23,6 +23,11 @@ pub struct TrackOpts {
         allow_hyphen_values = true
     )]
     pub start: pdr::filter::StartSpec,
+    /// The start's time, seconds on the recording's clock (default: the first waypoint's
+    /// for `first-waypoint`, else the first sample's). Steps before it do not move the
+    /// estimate (e.g. a phone picked up and waved before the walk).
+    #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = crate::finite)]
+    pub start_time: Option<f64>,
     /// Landmark events: a CSV `t,type[,device][,confidence]` (t on the recording's clock),
     /// `detect` (pdr's detectors, see `pdr events`), or `truth` (the recording's own true
     /// events, e.g. a simulation's: the upper bound). Each event reweights the particles by
@@ -131,6 +136,7 @@ impl TrackOpts {
                 height_m: self.height,
             },
             start: self.start,
+            start_time: self.start_time,
             extra_landmarks: match &self.landmarks {
                 Some(p) => pdr::map::landmarks::load(p)?,
                 None => Vec::new(),
