@@ -26,10 +26,7 @@ fn a_walk_without_its_magnetometer_goes_through_every_command() {
     let mean = |extra: &[&str]| {
         let mut a = vec!["eval", "track", w, "--map", m, "--json"];
         a.extend_from_slice(extra);
-        let r = pdr(&a);
-        assert_eq!(r.code, 0, "{}", r.stderr);
-        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
-        f(&v["pooled"]["filter"]["all"]["mean"])
+        f(&common::pdr_json(&a)["pooled"]["filter"]["all"]["mean"])
     };
     let nine = mean(&[]);
     let six = mean(&["--ignore-sensor", "magnetometer"]);
@@ -44,11 +41,7 @@ fn a_walk_without_its_magnetometer_goes_through_every_command() {
         a.extend_from_slice(extra);
         let r = pdr(&a);
         assert_eq!(r.code, 0, "{}", r.stderr);
-        r.stdout
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect()
+        common::csv_rows(&r.stdout)
     };
     let six = path(&["--ignore-sensor", "mag", "--start", "0,0,90"]);
     let nine = path(&["--start", "0,0"]);

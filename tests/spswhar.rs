@@ -7,10 +7,7 @@ use common::{f, pdr};
 fn pooled(dir: &std::path::Path, extra: &[&str]) -> serde_json::Value {
     let mut a = vec!["eval", "events", dir.to_str().unwrap(), "--json"];
     a.extend_from_slice(extra);
-    let r = pdr(&a);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
-    v["pooled"].clone()
+    common::pdr_json(&a)["pooled"].clone()
 }
 
 #[test]

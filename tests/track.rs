@@ -466,11 +466,7 @@ fn a_start_time_holds_the_estimate_until_then() {
         a.extend_from_slice(extra);
         let r = common::pdr(&a);
         assert_eq!(r.code, 0, "{}", r.stderr);
-        r.stdout
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect()
+        common::csv_rows(&r.stdout)
     };
     let all = rows(&[]);
     let t = all[0][0] + 17.0;

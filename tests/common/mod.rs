@@ -126,3 +126,18 @@ pub fn sle_json(path_length: f64, steps: usize, cadence_hz: f64, height: f64) ->
         arr(&roll)
     )
 }
+
+/// Runs `pdr` with `args` (ending in `--json`), checks it succeeded and parses its output.
+pub fn pdr_json(args: &[&str]) -> serde_json::Value {
+    let r = pdr(args);
+    assert_eq!(r.code, 0, "pdr {}: {}", args.join(" "), r.stderr);
+    serde_json::from_str(&r.stdout).unwrap()
+}
+
+/// The data rows of a numeric CSV (the header skipped), as numbers.
+pub fn csv_rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
