@@ -4,6 +4,7 @@ pub mod attitude;
 pub mod batch;
 pub mod distance;
 pub mod events;
+pub mod explain;
 pub mod heading;
 pub mod steps;
 pub mod track;

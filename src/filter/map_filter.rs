@@ -33,6 +33,10 @@ pub struct FilterSummary {
     pub events_ignored: Vec<String>,
     /// Particles per step, on average (less than the maximum with KLD-sampling).
     pub mean_particles: f64,
+    /// The times (s) of the steps at which the cloud was let through a wall, and of those
+    /// at which it was re-seeded (for `pdr eval track --explain`).
+    pub wall_pass_times: Vec<f64>,
+    pub reseed_times: Vec<f64>,
 }
 
 /// The particle filter over a walk, step by step.
@@ -52,6 +56,8 @@ pub struct MapFilter {
     used: usize,
     ignored: Vec<String>,
     snapshot: usize,
+    wall_pass_times: Vec<f64>,
+    reseed_times: Vec<f64>,
 }
 
 /// A pose from the filter's estimate.
@@ -98,6 +104,8 @@ impl MapFilter {
                 used: 0,
                 ignored: Vec::new(),
                 snapshot: 0,
+                wall_pass_times: Vec::new(),
+                reseed_times: Vec::new(),
             },
             first,
         ))
@@ -148,10 +156,17 @@ impl MapFilter {
             let e = self.events.pop_front().expect("front");
             self.apply(&e);
         }
+        let (passes, reseeds) = (self.f.wall_passes(), self.f.recoveries());
         let e = self.f.step(l, self.heading, &self.map.grid);
         self.steps += 1;
         self.particle_steps += self.f.particles().len();
         let t = s.t.max(self.t0);
+        if self.f.wall_passes() > passes {
+            self.wall_pass_times.push(t);
+        }
+        if self.f.recoveries() > reseeds {
+            self.reseed_times.push(t);
+        }
         let out = pose(t, self.heading + self.offset(), &e);
         if self.smoothing != Smoothing::Off {
             self.unsmoothed.push_back((out.t, out.heading));
@@ -214,7 +229,7 @@ impl MapFilter {
         while let Some(e) = self.events.pop_front() {
             self.apply(&e);
         }
-        let ready = self.f.finish();
+        let ready = self.f.finish(&self.map.grid);
         self.smoothed_poses(ready)
     }
 
@@ -228,6 +243,8 @@ impl MapFilter {
             events_used: self.used,
             events_ignored: self.ignored.clone(),
             mean_particles: self.particle_steps as f64 / self.steps.max(1) as f64,
+            wall_pass_times: self.wall_pass_times.clone(),
+            reseed_times: self.reseed_times.clone(),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Position estimation per step: [`shs`], the step-and-heading system (dead reckoning; the
 //! particle filter's motion model without a map), and the map-aided [`particle`] filter.
 
+mod backward;
 pub mod estimate;
 mod kld;
 pub mod map_filter;
@@ -14,5 +15,5 @@ pub mod start;
 pub use map_filter::{FilterSummary, MapFilter};
 pub use particle::{Estimate, EstimateKind, ParticleFilter, PfSettings, Start};
 pub use shs::dead_reckon;
-pub use smoother::Smoothing;
+pub use smoother::{Smoother, Smoothing};
 pub use start::{ResolvedStart, StartSpec, check_on_map, check_start};

@@ -14,10 +14,11 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
+use super::backward::{BackwardParams, History, Link};
 pub use super::estimate::{Estimate, EstimateKind};
 use super::estimate::{Moments, estimate, moments};
 pub use super::resampling::Resampling;
-use super::smoother::{Lineage, Node, Smoothing};
+use super::smoother::{Lineage, Node, Smoother, Smoothing};
 use crate::error::{Error, Result};
 use crate::map::Grid;
 
@@ -67,6 +68,17 @@ pub struct PfSettings {
     pub cluster_radius_m: f64,
     /// A smoothed trajectory besides the filter's (see [`Smoothing`]).
     pub smoothing: Smoothing,
+    /// How the smoothed trajectory is made: `backward` (backward simulation with the
+    /// motion model, Godsill, Doucet & West 2004) or `ancestry` (the particles' genealogy).
+    pub smoother: Smoother,
+    /// Backward smoother: paths drawn back through the clouds (the smoothed estimate is
+    /// their mean).
+    pub backward_paths: usize,
+    /// Backward smoother: Metropolis-Hastings moves per path and step (from its ancestor).
+    pub backward_moves: usize,
+    /// Backward smoother: the widening of the offset's and scale's random walks in the
+    /// backward density (1: the forward model's; wider lets paths change particles).
+    pub backward_widen: f64,
     /// When every particle's step crosses a wall, let the cloud pass (keep the weights of
     /// the step before) up to this many steps in a row before re-seeding around the last
     /// estimate: one wrong heading should not throw the cloud away.
@@ -108,6 +120,10 @@ impl Default for PfSettings {
             estimate: EstimateKind::Mmse,
             cluster_radius_m: 3.0,
             smoothing: Smoothing::Off,
+            smoother: Smoother::Backward,
+            backward_paths: 100,
+            backward_moves: 10,
+            backward_widen: 5.0,
             max_wall_passes: 3,
             landmark_sd_m: 1.5,
             unknown_heading: false,
@@ -156,6 +172,11 @@ pub struct ParticleFilter {
     /// For each particle, its index in the lineage's last record.
     origin: Vec<u32>,
     lineage: Option<Lineage>,
+    /// The backward smoother's clouds, the ancestors of the cloud now in the last of
+    /// them, and how the next cloud comes from the last.
+    history: Option<History>,
+    hist_origin: Vec<u32>,
+    link: Link,
     smoothed: Vec<(usize, Estimate)>,
     steps: usize,
     /// Scratch for KLD-sampling's bin keys and resampling's pointers.
@@ -179,6 +200,21 @@ impl PfSettings {
         } else {
             self.offset_sd_deg
         }
+    }
+}
+
+/// The backward smoother's parameters from the filter's: its own motion model, the
+/// unknowns' walks widened by `backward_widen`.
+fn backward_params(s: &PfSettings) -> BackwardParams {
+    let widen = s.backward_widen.max(1.0);
+    BackwardParams {
+        paths: s.backward_paths.max(1),
+        moves: s.backward_moves,
+        length_sd: s.length_sd.max(1e-3),
+        heading_sd: s.heading_sd_deg.to_radians().max(1e-4),
+        offset_sd: (s.offset_walk_deg.to_radians() * widen).max(1e-4),
+        scale_sd: (s.scale_walk * widen).max(1e-5),
+        seed: s.seed,
     }
 }
 
@@ -244,7 +280,21 @@ impl ParticleFilter {
             passes_in_a_row: 0,
             prev_w: Vec::with_capacity(settings.particles),
             origin: Vec::with_capacity(settings.particles),
-            lineage: Lineage::new(settings.smoothing),
+            lineage: match settings.smoother {
+                Smoother::Ancestry => Lineage::new(settings.smoothing),
+                Smoother::Backward => None,
+            },
+            history: match (settings.smoother, settings.smoothing) {
+                (Smoother::Backward, Smoothing::Lag(l)) => {
+                    Some(History::new(Some(l), backward_params(&settings)))
+                }
+                (Smoother::Backward, Smoothing::All) => {
+                    Some(History::new(None, backward_params(&settings)))
+                }
+                _ => None,
+            },
+            hist_origin: Vec::new(),
+            link: Link::None,
             smoothed: Vec::new(),
             steps: 0,
             bins: Vec::new(),
@@ -312,10 +362,13 @@ impl ParticleFilter {
     }
 
     /// The end of the walk: every smoothed estimate not yet taken.
-    pub fn finish(&mut self) -> Vec<(usize, Estimate)> {
+    pub fn finish(&mut self, grid: &Grid) -> Vec<(usize, Estimate)> {
         let mut out = self.take_smoothed();
         if let Some(l) = &mut self.lineage {
             out.extend(l.finish());
+        }
+        if let Some(h) = &mut self.history {
+            out.extend(h.finish(grid));
         }
         out
     }
@@ -416,11 +469,31 @@ impl ParticleFilter {
         let k = self.particles.len();
         self.origin.clear();
         self.origin.extend((0..k).map(|i| (i % m) as u32));
+        // Nor for the backward smoother: no motion model ties it to the cloud before.
+        let m = self.hist_origin.len().max(1);
+        self.hist_origin.clear();
+        self.hist_origin.extend((0..k).map(|i| (i % m) as u32));
+        self.link = Link::None;
     }
 
     /// One step of measured `length` (m) and `heading` (azimuth, rad, clockwise from
     /// north); returns the estimate after it.
     pub fn step(&mut self, length: f64, heading: f64, grid: &Grid) -> Estimate {
+        if let Some(h) = &mut self.history
+            && h.is_empty()
+        {
+            // The start cloud (after any events before the first step).
+            self.hist_origin.clear();
+            self.hist_origin.extend(0..self.particles.len() as u32);
+            h.push(&self.particles, &self.hist_origin, Link::None, grid);
+            self.hist_origin.clear();
+            self.hist_origin.extend(0..self.particles.len() as u32);
+        }
+        self.link = Link::Step {
+            length,
+            heading,
+            walls: true,
+        };
         let (rx, ry) = (self.last.x, self.last.y);
         let mut m = super::motion::move_particles(
             &mut self.particles,
@@ -436,6 +509,9 @@ impl ParticleFilter {
                 // Every step crossed a wall: let this one pass with the weights before it.
                 self.passes_in_a_row += 1;
                 self.wall_passes += 1;
+                if let Link::Step { walls, .. } = &mut self.link {
+                    *walls = false;
+                }
                 for p in &mut self.particles {
                     p.w = p.w.abs();
                 }
@@ -466,7 +542,7 @@ impl ParticleFilter {
             n_eff,
         );
         let resample = n_eff < self.s.resample_below * self.particles.len() as f64;
-        if !resample || self.lineage.is_some() {
+        if !resample || self.lineage.is_some() || self.history.is_some() {
             // Normalised weights (killed ones 0); resampling alone does not need them.
             for p in &mut self.particles {
                 p.w = p.w.max(0.0) / total;
@@ -480,6 +556,7 @@ impl ParticleFilter {
         if resample {
             self.resample(total);
         }
+        self.record_cloud(grid);
         self.steps += 1;
         self.last = est;
         est
@@ -525,7 +602,26 @@ impl ParticleFilter {
             // error of some walks).
             self.resample_to(1.0, self.particles.len().max(self.s.particles));
         }
+        if let Some(h) = &mut self.history {
+            h.replace_last(&self.particles, &self.hist_origin);
+            self.hist_origin.clear();
+            self.hist_origin.extend(0..self.particles.len() as u32);
+        }
         true
+    }
+
+    /// This step's cloud (after resampling) into the backward smoother's history.
+    fn record_cloud(&mut self, grid: &Grid) {
+        let Some(h) = &mut self.history else { return };
+        if self.hist_origin.len() != self.particles.len() {
+            self.hist_origin.clear();
+            self.hist_origin.extend(0..self.particles.len() as u32);
+        }
+        if let Some(e) = h.push(&self.particles, &self.hist_origin, self.link, grid) {
+            self.smoothed.push(e);
+        }
+        self.hist_origin.clear();
+        self.hist_origin.extend(0..self.particles.len() as u32);
     }
 
     /// This step's particles into the lineage (before resampling, with their weights).
@@ -587,6 +683,7 @@ impl ParticleFilter {
         let mut i = 0;
         self.scratch.clear();
         let old = std::mem::take(&mut self.origin);
+        let old_h = std::mem::take(&mut self.hist_origin);
         let w = 1.0 / pointers.len().max(1) as f64;
         for &u in &pointers {
             while u > cum && i + 1 < m {
@@ -598,6 +695,8 @@ impl ParticleFilter {
             self.scratch.push(p);
             // Ancestry composes: the copy descends from what particle i descended from.
             self.origin.push(old.get(i).copied().unwrap_or(i as u32));
+            self.hist_origin
+                .push(old_h.get(i).copied().unwrap_or(i as u32));
         }
         self.pointers = pointers;
         std::mem::swap(&mut self.particles, &mut self.scratch);
@@ -790,6 +889,58 @@ mod tests {
         }
         pf.resample(1.0);
         assert_eq!(pf.particles.len(), 7);
+    }
+
+    /// Smoothed estimates of a straight walk north at 0.7 m a step in the corridor.
+    fn smoothed_walk(smoother: Smoother, smoothing: Smoothing) -> Vec<(usize, Estimate)> {
+        let g = corridor();
+        let s = PfSettings {
+            smoother,
+            smoothing,
+            ..Default::default()
+        };
+        let mut pf = ParticleFilter::new(s, [5.0, 1.0], &g).unwrap();
+        let mut out = Vec::new();
+        // The heading is 8° east of the corridor: the cloud keeps meeting the east wall,
+        // so it resamples often.
+        for _ in 0..50 {
+            pf.step(0.7, 8f64.to_radians(), &g);
+            out.extend(pf.take_smoothed());
+        }
+        out.extend(pf.finish(&g));
+        out
+    }
+
+    #[test]
+    fn backward_simulation_keeps_many_lineages_where_the_ancestry_has_one() {
+        let back = smoothed_walk(Smoother::Backward, Smoothing::All);
+        let anc = smoothed_walk(Smoother::Ancestry, Smoothing::All);
+        assert_eq!(back.len(), 50);
+        assert_eq!(anc.len(), 50);
+        for (k, (i, e)) in back.iter().enumerate() {
+            assert_eq!(*i, k);
+            let y = 1.0 + 0.7 * (k + 1) as f64;
+            assert!((4.0..6.0).contains(&e.x), "step {k}: x {}", e.x);
+            assert!((e.y - y).abs() < 1.5, "step {k}: y {} for {y}", e.y);
+        }
+        // Early in the walk the backward paths run through many particles, not one
+        // lineage, and both smoothers agree on where the walker was.
+        let (b, a) = (&back[2].1, &anc[2].1);
+        assert!(
+            b.n_eff >= 30.0,
+            "backward paths through {} particles",
+            b.n_eff
+        );
+        assert!((b.y - a.y).abs() < 0.5, "backward {b:?} ancestry {a:?}");
+    }
+
+    #[test]
+    fn fixed_lag_backward_smoothing_emits_every_step_once_in_order() {
+        let lagged = smoothed_walk(Smoother::Backward, Smoothing::Lag(5));
+        let idx: Vec<usize> = lagged.iter().map(|(i, _)| *i).collect();
+        assert_eq!(idx, (0..50).collect::<Vec<_>>());
+        let y = 1.0 + 0.7 * 20.0;
+        assert!((lagged[19].1.y - y).abs() < 1.5, "{:?}", lagged[19].1);
     }
 
     #[test]

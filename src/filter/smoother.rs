@@ -62,6 +62,19 @@ impl From<Smoothing> for String {
     }
 }
 
+/// How the smoothed trajectory is made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Smoother {
+    /// Backward simulation through the stored clouds with the motion model's density
+    /// (Godsill, Doucet & West 2004; see `filter::backward`).
+    #[default]
+    Backward,
+    /// The particles' ancestry (Kitagawa 1996): cheap, but after a few resamplings every
+    /// survivor shares one ancestor, so the early walk is one particle's path.
+    Ancestry,
+}
+
 /// One particle at one step: where it was, and which particle of the step before it
 /// descends from.
 #[derive(Clone, Copy, Debug, PartialEq)]

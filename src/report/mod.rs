@@ -2,6 +2,7 @@
 //! libraries needed to write them; any browser shows them).
 
 pub mod cdf;
+pub mod explain;
 pub mod floor;
 pub mod headings;
 pub mod html;
@@ -10,6 +11,7 @@ pub mod step_stages;
 pub mod track_report;
 
 pub use cdf::plot_error_cdf;
+pub use explain::plot_explain;
 pub use floor::{
     Overlay, plot_floor, plot_floor_zoomed, plot_run, plot_trajectories, trajectory_title,
 };

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
+use pdr::eval::explain::{WalkWhy, breakdown, breakdown_table, explain_run};
 use pdr::eval::track::{RecordingScore, pool, score_run, waypoints_of};
 use pdr::pipeline::{self, MapCache};
 
@@ -13,7 +14,12 @@ use pdr::pipeline::{self, MapCache};
     after_help = "Examples:\n  pdr eval track tests/fixtures/ilc/site1 --map auto\n  pdr eval track tests/fixtures/ilc/site1 --no-map --csv per-recording.csv\n\n\
 Errors at every ground-truth waypoint after the first (the estimate interpolated linearly at \
 the waypoint's time), pooled over recordings and per floor, and by distance walked (along the \
-waypoint polyline) 0–20 m, 20–50 m, > 50 m."
+waypoint polyline) 0–20 m, 20–50 m, > 50 m.\n\n\
+--explain DIR takes each error apart (docs/evaluation.md): along and across the true direction \
+of travel, the steps' heading against it, the distance walked against the polyline, and flags \
+(missed_turn, phantom_turn, wall_pass, reseed, cloud_spread); it writes DIR/NAME.json and \
+DIR/NAME.svg per recording and prints the pooled breakdown: the p75 with only the along- or \
+cross-track part, and what the worst quarter of the waypoints is blamed on."
 )]
 pub struct EvalArgs {
     /// Recordings with waypoints, or folders to search.
@@ -40,6 +46,11 @@ pub struct EvalArgs {
     /// one SVG per recording in this folder (created if missing; needs --map).
     #[arg(long, value_name = "DIR", requires = "map")]
     pub plot_dir: Option<PathBuf>,
+    /// Take each waypoint's error apart (along/cross track, heading, scale, events): one
+    /// JSON and one SVG per recording in this folder (created if missing), and the pooled
+    /// breakdown after the tables (in the JSON with --json).
+    #[arg(long, value_name = "DIR")]
+    pub explain: Option<PathBuf>,
 }
 
 pub fn eval(a: EvalArgs) -> u8 {
@@ -60,11 +71,11 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
             "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)".into(),
         ));
     }
-    if let Some(dir) = &a.plot_dir {
+    for dir in [&a.plot_dir, &a.explain].into_iter().flatten() {
         std::fs::create_dir_all(dir).map_err(|e| pdr::Error::io(dir, e))?;
     }
     let maps = MapCache::default();
-    let results: Vec<pdr::Result<RecordingScore>> = paths
+    let results: Vec<pdr::Result<(RecordingScore, Vec<WalkWhy>)>> = paths
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
@@ -79,10 +90,25 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
                 let out = dir.join(format!("{}.svg", rec.name));
                 pdr::report::plot_run(&out, &rec, Some(m), &run)?;
             }
-            score_run(&rec, &run)
+            let why = match &a.explain {
+                Some(dir) => {
+                    let why = explain_run(&rec, &run)?;
+                    let json = dir.join(format!("{}.json", rec.name));
+                    let text = serde_json::to_string_pretty(&why).expect("json");
+                    std::fs::write(&json, text).map_err(|e| pdr::Error::io(&json, e))?;
+                    if let Some(best) = why.last() {
+                        pdr::report::plot_explain(&dir.join(format!("{}.svg", rec.name)), best)?;
+                    }
+                    why
+                }
+                None => Vec::new(),
+            };
+            Ok((score_run(&rec, &run)?, why))
         })
         .collect();
-    let (rows, failures) = crate::batch::partition(&paths, results);
+    let (both, failures) = crate::batch::partition(&paths, results);
+    let (rows, whys): (Vec<RecordingScore>, Vec<Vec<WalkWhy>>) = both.into_iter().unzip();
+    let explained = a.explain.as_ref().map(|_| breakdown(&whys));
     let pooled = pool(&rows);
     if let Some(out) = &a.plot_cdf {
         let title = format!(
@@ -97,10 +123,17 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
         std::fs::write(out, pooled.rows_csv(&rows)).map_err(|e| pdr::Error::io(out, e))?;
     }
     if a.json {
-        let v = pdr::eval::track::report_json(&rows, &pdr::eval::batch::Failure::all(&failures));
+        let mut v =
+            pdr::eval::track::report_json(&rows, &pdr::eval::batch::Failure::all(&failures));
+        if let Some(b) = &explained {
+            v["explain"] = serde_json::to_value(b).expect("json");
+        }
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         print!("{}", pooled.table(&rows));
+        if let Some(b) = &explained {
+            print!("\n{}", breakdown_table(b));
+        }
     }
     Ok(crate::batch::batch_code(&failures, paths.len()))
 }
