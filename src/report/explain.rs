@@ -6,7 +6,10 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::eval::explain::WalkWhy;
+use crate::eval::explain::{WalkWhy, WaypointWhy};
+
+/// One part of a waypoint's error.
+type Part = Box<dyn Fn(&WaypointWhy) -> f64>;
 
 /// Draws `walk` to SVG: errors (m) over time on top, heading error (degrees) below.
 pub fn plot_explain(path: &Path, walk: &WalkWhy) -> Result<()> {
@@ -19,7 +22,7 @@ pub fn plot_explain(path: &Path, walk: &WalkWhy) -> Result<()> {
     }
     let t0 = w[0].t;
     let t1 = w.last().map_or(t0 + 1.0, |p| p.t).max(t0 + 1.0);
-    let span = |f: &dyn Fn(&crate::eval::explain::WaypointWhy) -> f64| {
+    let span = |f: &dyn Fn(&WaypointWhy) -> f64| {
         w.iter()
             .map(|p| f(p).abs())
             .filter(|v| v.is_finite())
@@ -51,11 +54,7 @@ pub fn plot_explain(path: &Path, walk: &WalkWhy) -> Result<()> {
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| fail(&e))?;
-    let series: [(
-        &str,
-        RGBColor,
-        Box<dyn Fn(&crate::eval::explain::WaypointWhy) -> f64>,
-    ); 3] = [
+    let series: [(&str, RGBColor, Part); 3] = [
         ("total", RGBColor(60, 60, 60), Box::new(|p| p.error_m)),
         (
             "along-track (+ ahead)",
