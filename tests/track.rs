@@ -213,6 +213,71 @@ fn eval_track_on_the_fixture_traces() {
     );
 }
 
+/// `--explain DIR` on the fixture traces: one JSON and one SVG per recording, the along- and
+/// cross-track parts add up to each waypoint's error, the breakdown is printed and in the
+/// JSON, and the scores are those of the run without it.
+#[test]
+fn eval_track_explains_its_errors() {
+    let site = fixtures().join("ilc/site1");
+    let dir = tempfile::tempdir().unwrap();
+    let why = dir.path().join("why");
+    let base = ["eval", "track", site.to_str().unwrap(), "--map", "auto"];
+    let mut a = base.to_vec();
+    a.extend(["--explain", why.to_str().unwrap()]);
+    let table = pdr(&a);
+    assert_eq!(table.code, 0, "{}", table.stderr);
+    assert!(table.stdout.contains("error breakdown"), "{}", table.stdout);
+    let mut files: Vec<String> = std::fs::read_dir(&why)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 6, "{files:?}");
+    assert!(files.iter().filter(|f| f.ends_with(".svg")).count() == 3);
+    let mut n = 0;
+    for f in files.iter().filter(|f| f.ends_with(".json")) {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(why.join(f)).unwrap()).unwrap();
+        // SHS, filter, smoothed.
+        let walks = v.as_array().unwrap();
+        assert_eq!(walks.len(), 3, "{f}");
+        for w in walks {
+            for p in w["waypoints"].as_array().unwrap() {
+                let (e, al, cr) = (
+                    p["error_m"].as_f64().unwrap(),
+                    p["along_m"].as_f64().unwrap(),
+                    p["cross_m"].as_f64().unwrap(),
+                );
+                assert!((al.hypot(cr) - e).abs() < 1e-9, "{f}: {p}");
+                n += 1;
+            }
+        }
+    }
+    assert_eq!(n, 3 * 32);
+    let mut j = a.clone();
+    j.push("--json");
+    let with: serde_json::Value = serde_json::from_str(&pdr(&j).stdout).unwrap();
+    let mut plain = base.to_vec();
+    plain.push("--json");
+    let without: serde_json::Value = serde_json::from_str(&pdr(&plain).stdout).unwrap();
+    assert_eq!(with["pooled"], without["pooled"]);
+    let b = with["explain"].as_array().unwrap();
+    assert_eq!(b.len(), 3);
+    for m in b {
+        let shares: f64 = m["tail_causes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c[1].as_f64().unwrap())
+            .sum();
+        assert!((shares - 1.0).abs() < 1e-9, "{m}");
+        let p75 = m["p75_m"].as_f64().unwrap();
+        // Each part alone is at most the whole.
+        assert!(m["p75_along_only_m"].as_f64().unwrap() <= p75 + 1e-9, "{m}");
+        assert!(m["p75_cross_only_m"].as_f64().unwrap() <= p75 + 1e-9, "{m}");
+    }
+}
+
 /// Door events logged at every third waypoint of a real trace, with "doors" mapped at those
 /// waypoints: the filter's error must drop well below the run without them.
 #[test]
