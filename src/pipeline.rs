@@ -274,6 +274,8 @@ pub struct TrackJob {
     pub snapshot: usize,
     /// Told how far the particle filter has got, step by step.
     pub progress: Progress,
+    /// The floor the walk starts on (else the first waypoint's, else 0 with a barometer).
+    pub start_floor: Option<i32>,
 }
 
 /// What [`track`] produced.
@@ -288,6 +290,72 @@ pub struct TrackRun {
     pub events: Vec<Event>,
     /// What the user should know (the recording says another floor than the map's, ...).
     pub warnings: Vec<String>,
+    /// The floor track, when there is a barometer or a known start floor.
+    pub floors: Option<FloorTrack>,
+}
+
+/// The floors of a walk: the start floor and the barometer's floor changes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FloorTrack {
+    pub start: i32,
+    pub changes: Vec<crate::events::FloorChange>,
+    /// Whether the changes come from a barometer (else the floor is the start's throughout).
+    pub barometer: bool,
+}
+
+impl FloorTrack {
+    /// The floor at time `t`.
+    pub fn at(&self, t: f64) -> i32 {
+        crate::events::floors::floor_at(self.start, &self.changes, t)
+    }
+
+    /// Every pose gets its floor.
+    pub fn apply(&self, poses: &mut [Pose]) {
+        for p in poses {
+            p.floor = Some(self.at(p.t));
+        }
+    }
+}
+
+/// The floor track of `rec`: from `start_floor`, else the first waypoint's floor, else 0
+/// (relative floors) when there is a barometer; `None` with neither. Changes are those of
+/// the barometer ([`crate::events::floors`]), each said to be by stairs or lift from the
+/// steps during it; changes before `t0` (the walk's start) are part of the start floor.
+pub fn floor_track(
+    rec: &Recording,
+    steps: &[Step],
+    start_floor: Option<i32>,
+    t0: f64,
+    settings: &crate::events::EventSettings,
+) -> Option<FloorTrack> {
+    let known = start_floor.or_else(|| {
+        rec.truth
+            .waypoints
+            .as_deref()
+            .and_then(|w| w.first())
+            .and_then(|w| w.floor)
+    });
+    let baro = rec
+        .stream(SensorKind::Pressure)
+        .filter(|p| p.len() > 1 && p.columns.len() == 1);
+    let start = match (known, baro) {
+        (None, None) => return None,
+        (k, _) => k.unwrap_or(0),
+    };
+    let mut changes = match baro {
+        Some(p) => crate::events::floors::floor_changes(&p.t, &p.data, settings),
+        None => Vec::new(),
+    };
+    changes.retain(|c| c.t() >= t0);
+    let times: Vec<f64> = steps.iter().map(|s| s.t).collect();
+    for c in &mut changes {
+        crate::events::floors::classify(c, &times);
+    }
+    Some(FloorTrack {
+        start,
+        changes,
+        barometer: baro.is_some(),
+    })
 }
 
 /// Steps, headings, the step-and-heading trajectory and, on `map`, the particle filter
@@ -315,6 +383,14 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
     let events = job
         .events
         .events_for(rec, &sh.steps, &job.options.settings.events)?;
+    let floors = floor_track(
+        rec,
+        &sh.steps,
+        job.start_floor,
+        start.t0,
+        &job.options.settings.events,
+    );
+    let mut shs = shs;
     let filter = match map {
         Some(map) => {
             let landmarks: Vec<_> = map
@@ -342,6 +418,16 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
         }
         None => None,
     };
+    let mut filter = filter;
+    if let Some(ft) = &floors {
+        ft.apply(&mut shs);
+        if let Some(f) = &mut filter {
+            ft.apply(&mut f.track);
+            if let Some(s) = &mut f.smoothed {
+                ft.apply(s);
+            }
+        }
+    }
     Ok(TrackRun {
         sh,
         start,
@@ -349,6 +435,7 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
         filter,
         events,
         warnings,
+        floors,
     })
 }
 
@@ -358,9 +445,33 @@ impl TrackRun {
         self.filter.as_ref().map_or(&self.shs, |f| f.best())
     }
 
-    /// The filter's notes: walls passed and re-seeds.
+    /// The floor track, then the filter's notes: walls passed and re-seeds.
     pub fn notes(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(ft) = self.floors.as_ref().filter(|f| f.barometer) {
+            let changes: Vec<String> = ft
+                .changes
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{:+} at {:.1} s ({}, {:+.1} m)",
+                        c.floors,
+                        c.t(),
+                        c.via.unwrap_or("?"),
+                        c.height_m
+                    )
+                })
+                .collect();
+            out.push(format!(
+                "floors from the barometer: start on floor {}, {}",
+                ft.start,
+                if changes.is_empty() {
+                    "no floor change".to_string()
+                } else {
+                    format!("changes {}", changes.join(", "))
+                }
+            ));
+        }
         let Some(f) = &self.filter else { return out };
         let s = &f.summary;
         if s.wall_passes > 0 {

@@ -227,6 +227,27 @@ impl Settings {
             ("events.turn_within_s", e.turn_within_s, 0.1, 60.0),
             ("events.stairs_min_hpa", e.stairs_min_hpa, 0.01, 100.0),
             ("events.stairs_within_s", e.stairs_within_s, 0.5, 600.0),
+            ("events.storey_m", e.storey_m, 1.0, 50.0),
+            ("events.floor_smooth_s", e.floor_smooth_s, 0.0, 60.0),
+            ("events.floor_level_s", e.floor_level_s, 1.0, 600.0),
+            (
+                "events.floor_level_range_m",
+                e.floor_level_range_m,
+                0.05,
+                10.0,
+            ),
+            (
+                "events.floor_anchor_tau_s",
+                e.floor_anchor_tau_s,
+                0.1,
+                3600.0,
+            ),
+            (
+                "events.floor_change_storeys",
+                e.floor_change_storeys,
+                0.1,
+                2.0,
+            ),
         ] {
             range(k, v, lo, hi)?;
         }

@@ -41,4 +41,22 @@ fn the_ipin_trials_read_and_evaluate() {
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["recordings"].as_array().unwrap().len(), 25);
     assert!(v["pooled"]["shs"]["all"]["n"].as_u64().unwrap() > 300);
+    // Floors from the barometer alone (issue 14): every waypoint of the 24 one-floor walks
+    // on its floor, and the walk down two floors and back twice (measured: all 11 right,
+    // four changes of 5.6-5.8 m).
+    for r in v["recordings"].as_array().unwrap() {
+        let name = r["name"].as_str().unwrap();
+        let hit = r["floors"]["shs"]["hit_rate"].as_f64().unwrap();
+        if name.contains("Trial52") {
+            assert!(hit >= 0.9, "{name}: floor hit rate {hit}");
+            assert_eq!(r["floor_changes"], 4, "{name}");
+        } else {
+            assert_eq!(hit, 1.0, "{name}");
+            assert_eq!(r["floor_changes"], 0, "{name}");
+        }
+    }
+    let ipin = v["pooled_floors"]["shs"]["all"]["ipin_p75"]
+        .as_f64()
+        .unwrap();
+    assert!(ipin < 12.0, "IPIN score {ipin}");
 }

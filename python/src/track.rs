@@ -109,6 +109,8 @@ pub fn job(
         events,
         snapshot: 0,
         progress: Default::default(),
+        // The first waypoint's floor, else 0 with a barometer.
+        start_floor: None,
     })
 }
 

@@ -18,6 +18,15 @@ pub struct WaypointError {
     pub error_m: f64,
     /// Length of the waypoint polyline from the first waypoint, m.
     pub walked_m: f64,
+    /// The estimate's floor minus the waypoint's, where both are known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor_error: Option<i32>,
+}
+
+/// The floor of the last pose at or before `t` (the first pose's before it).
+fn floor_at(track: &[Pose], t: f64) -> Option<i32> {
+    let i = track.partition_point(|p| p.t <= t);
+    track.get(i.saturating_sub(1))?.floor
 }
 
 pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointError> {
@@ -31,6 +40,9 @@ pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointEr
                 t: b.t,
                 error_m: (p[0] - b.x).hypot(p[1] - b.y),
                 walked_m: walked,
+                floor_error: floor_at(track, b.t)
+                    .zip(b.floor)
+                    .map(|(est, truth)| est - truth),
             });
         }
     }
@@ -72,6 +84,44 @@ pub fn headline(rec: &Recording, run: &TrackRun) -> Option<String> {
     Some(s)
 }
 
+/// Floors at the waypoints that have one (IPIN's scoring).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FloorStats {
+    /// Waypoints with a known floor.
+    pub n: usize,
+    /// The share of them on the right floor.
+    pub hit_rate: f64,
+    /// How many are on a wrong floor.
+    pub floor_errors: usize,
+    /// The IPIN competition's score: the 75th percentile of horizontal error + 15 m per
+    /// floor of error.
+    pub ipin_p75: f64,
+}
+
+impl FloorStats {
+    /// `None` when no waypoint has a floor to compare.
+    pub fn of(errors: &[&WaypointError]) -> Option<FloorStats> {
+        let with: Vec<(&WaypointError, i32)> = errors
+            .iter()
+            .filter_map(|e| e.floor_error.map(|f| (*e, f)))
+            .collect();
+        if with.is_empty() {
+            return None;
+        }
+        let wrong = with.iter().filter(|(_, f)| *f != 0).count();
+        let scores: Vec<f64> = with
+            .iter()
+            .map(|(e, f)| e.error_m + 15.0 * f.abs() as f64)
+            .collect();
+        Some(FloorStats {
+            n: with.len(),
+            hit_rate: 1.0 - wrong as f64 / with.len() as f64,
+            floor_errors: wrong,
+            ipin_p75: Stats::of(&scores).p75,
+        })
+    }
+}
+
 /// The trajectories compared, in table order: key and column heading.
 pub const METHODS: [(&str, &str); 3] = [("shs", "SHS"), ("filter", "PF"), ("smoothed", "smooth")];
 
@@ -82,12 +132,17 @@ pub struct RecordingScore {
     pub floor: Option<String>,
     /// Per method key, its errors' statistics.
     pub stats: BTreeMap<&'static str, Stats>,
+    /// Per method key, its floors at the waypoints (where the waypoints have floors).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub floors: BTreeMap<&'static str, FloorStats>,
     pub recoveries: usize,
     pub wall_passes: usize,
     /// The filter's heading offset (degrees) and step-length scale at the end: mean, sd.
     pub offset_deg: Option<[f64; 2]>,
     pub scale: Option<[f64; 2]>,
     pub mean_particles: Option<f64>,
+    /// The barometer's floor changes (up or down) over the walk.
+    pub floor_changes: usize,
     /// Per method, the error at each waypoint.
     #[serde(skip)]
     pub errors: Vec<Vec<WaypointError>>,
@@ -121,6 +176,8 @@ pub fn score_run(rec: &Recording, run: &TrackRun) -> Result<RecordingScore> {
         name: rec.name.clone(),
         floor: rec.meta.extra.get("floor").cloned(),
         stats,
+        floors: method_floors(&errors),
+        floor_changes: run.floors.as_ref().map_or(0, |f| f.changes.len()),
         recoveries: s.map_or(0, |s| s.recoveries),
         wall_passes: s.map_or(0, |s| s.wall_passes),
         offset_deg: s.map(|s| s.offset_deg),
@@ -144,6 +201,15 @@ fn method_stats(errors: &[Vec<WaypointError>]) -> BTreeMap<&'static str, Stats> 
         .collect()
 }
 
+/// Per method of [`METHODS`], its floor statistics (methods without floors left out).
+fn method_floors(errors: &[Vec<WaypointError>]) -> BTreeMap<&'static str, FloorStats> {
+    errors
+        .iter()
+        .zip(METHODS)
+        .filter_map(|(e, (k, _))| FloorStats::of(&e.iter().collect::<Vec<_>>()).map(|f| (k, f)))
+        .collect()
+}
+
 /// A [`RecordingScore`] as it travels between processes (a Dask worker to the client):
 /// everything but the statistics, which [`RecordingScore::from_wire`] recomputes from the
 /// errors, so pooling on the far side gives the same figures to the last bit.
@@ -156,6 +222,8 @@ struct ScoreWire {
     offset_deg: Option<[f64; 2]>,
     scale: Option<[f64; 2]>,
     mean_particles: Option<f64>,
+    #[serde(default)]
+    floor_changes: usize,
     errors: Vec<Vec<WaypointError>>,
 }
 
@@ -170,6 +238,7 @@ impl RecordingScore {
             offset_deg: self.offset_deg,
             scale: self.scale,
             mean_particles: self.mean_particles,
+            floor_changes: self.floor_changes,
             errors: self.errors.clone(),
         })
         .expect("a score serialises")
@@ -183,11 +252,13 @@ impl RecordingScore {
             name: w.name,
             floor: w.floor,
             stats: method_stats(&w.errors),
+            floors: method_floors(&w.errors),
             recoveries: w.recoveries,
             wall_passes: w.wall_passes,
             offset_deg: w.offset_deg,
             scale: w.scale,
             mean_particles: w.mean_particles,
+            floor_changes: w.floor_changes,
             errors: w.errors,
         })
     }
@@ -204,6 +275,7 @@ pub fn report_json(
     serde_json::json!({
         "recordings": rows,
         "pooled": pooled.json(),
+        "pooled_floors": pooled.floors_json(),
         "recoveries": pooled.recoveries,
         "wall_passes": pooled.wall_passes,
         "failed": failed,
@@ -218,8 +290,13 @@ pub struct Pooled {
     pub methods: usize,
     /// Group name and, per method, the statistics of its errors.
     pub groups: Vec<(String, Vec<Stats>)>,
+    /// Per group (as `groups`) and method, the floors at the waypoints that have one.
+    pub floors: Vec<Vec<Option<FloorStats>>>,
     pub recoveries: usize,
     pub wall_passes: usize,
+    /// The barometer's floor changes over all recordings, and the recordings with any.
+    pub floor_changes: usize,
+    pub recordings_with_floor_changes: usize,
 }
 
 /// The distance-walked groups: label, from, to (m along the waypoint polyline).
@@ -264,8 +341,23 @@ pub fn pool(rows: &[RecordingScore]) -> Pooled {
             Box::new(move |_, e| e.walked_m >= lo && e.walked_m < hi),
         ));
     }
+    let floors = selections
+        .iter()
+        .map(|(_, f)| {
+            (0..methods)
+                .map(|m| {
+                    let e: Vec<&WaypointError> = rows
+                        .iter()
+                        .flat_map(|r| r.errors.get(m).into_iter().flatten().filter(|e| f(r, e)))
+                        .collect();
+                    FloorStats::of(&e)
+                })
+                .collect()
+        })
+        .collect();
     Pooled {
         methods,
+        floors,
         groups: selections
             .iter()
             .map(|(k, f)| {
@@ -277,6 +369,8 @@ pub fn pool(rows: &[RecordingScore]) -> Pooled {
             .collect(),
         recoveries: rows.iter().map(|r| r.recoveries).sum(),
         wall_passes: rows.iter().map(|r| r.wall_passes).sum(),
+        floor_changes: rows.iter().map(|r| r.floor_changes).sum(),
+        recordings_with_floor_changes: rows.iter().filter(|r| r.floor_changes > 0).count(),
     }
 }
 
@@ -289,6 +383,24 @@ impl Pooled {
             pooled.insert((*key).into(), serde_json::to_value(g).expect("json"));
         }
         serde_json::Value::Object(pooled)
+    }
+
+    /// `{method: {group: floor stats}}` for the groups whose waypoints have floors; `None`
+    /// when none has.
+    pub fn floors_json(&self) -> Option<serde_json::Value> {
+        let mut out = serde_json::Map::new();
+        for (m, (key, _)) in METHODS.iter().enumerate().take(self.methods) {
+            let g: BTreeMap<_, _> = self
+                .groups
+                .iter()
+                .zip(&self.floors)
+                .filter_map(|((k, _), f)| f.get(m).copied().flatten().map(|f| (k.clone(), f)))
+                .collect();
+            if !g.is_empty() {
+                out.insert((*key).into(), serde_json::to_value(g).expect("json"));
+            }
+        }
+        (!out.is_empty()).then_some(serde_json::Value::Object(out))
     }
 
     /// Each method's pooled errors, for a CDF plot.
@@ -415,6 +527,52 @@ impl Pooled {
                 );
             }
             o.push('\n');
+        }
+        if self.floors.iter().flatten().any(|f| f.is_some()) {
+            let _ = write!(o, "\n{:<18} {:>5}", "floors", "");
+            for (_, name) in methods {
+                let _ = write!(o, " | {name:<34}");
+            }
+            o.push('\n');
+            let _ = write!(o, "{:<18} {:>5}", "", "n");
+            for _ in methods {
+                let _ = write!(
+                    o,
+                    " | {:>8} {:>8} {:>16}",
+                    "hit rate", "wrong", "IPIN score p75"
+                );
+            }
+            o.push('\n');
+            for ((k, _), fl) in self.groups.iter().zip(&self.floors) {
+                let Some(n) = fl.iter().flatten().map(|f| f.n).next() else {
+                    continue;
+                };
+                let _ = write!(o, "{k:<18} {n:>5}");
+                for f in fl {
+                    match f {
+                        Some(f) => {
+                            let _ = write!(
+                                o,
+                                " | {:>8.3} {:>8} {:>16.2}",
+                                f.hit_rate,
+                                f.floor_errors,
+                                Num(f.ipin_p75)
+                            );
+                        }
+                        None => {
+                            let _ = write!(o, " | {:>34}", "-");
+                        }
+                    }
+                }
+                o.push('\n');
+            }
+        }
+        if self.floor_changes > 0 {
+            let _ = writeln!(
+                o,
+                "the barometer changed floor {} time(s) in {} recording(s)",
+                self.floor_changes, self.recordings_with_floor_changes
+            );
         }
         if self.wall_passes > 0 {
             let _ = writeln!(

@@ -98,6 +98,23 @@ pub struct EventSettings {
     pub stairs_min_hpa: f64,
     /// ... within this long, s.
     pub stairs_within_s: f64,
+    /// Floors: the storey height (floor to floor), m, when the building does not say. A
+    /// change of Δh is round(Δh / storey_m) floors: 3.5 m counts one floor right for storeys
+    /// of 2.1-5.2 m and two floors for 2.6-4.4 m, homes (2.8-3 m) to offices and shops
+    /// (3.5-4.5 m).
+    pub storey_m: f64,
+    /// Floors: the pressure is averaged over this long, s.
+    pub floor_smooth_s: f64,
+    /// Floors: on a level while the height stays within `floor_level_range_m` for this
+    /// long, s.
+    pub floor_level_s: f64,
+    /// Floors: the height range of a level, m.
+    pub floor_level_range_m: f64,
+    /// Floors: on a level, the floor's height follows the barometer's drift with this time
+    /// constant, s.
+    pub floor_anchor_tau_s: f64,
+    /// Floors: a level this many storeys from the floor's height is another floor.
+    pub floor_change_storeys: f64,
 }
 
 impl Default for EventSettings {
@@ -113,6 +130,12 @@ impl Default for EventSettings {
             turn_within_s: 2.0,
             stairs_min_hpa: 0.25,
             stairs_within_s: 8.0,
+            storey_m: 3.5,
+            floor_smooth_s: 2.0,
+            floor_level_s: 8.0,
+            floor_level_range_m: 0.5,
+            floor_anchor_tau_s: 20.0,
+            floor_change_storeys: 0.6,
         }
     }
 }

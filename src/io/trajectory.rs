@@ -1,4 +1,4 @@
-//! Trajectory files: CSV (`t,x,y,heading[,std_x,std_y]`), TUM and GeoJSON.
+//! Trajectory files: CSV (`t,x,y,heading[,std_x,std_y][,floor]`), TUM and GeoJSON.
 //!
 //! Headings in files are degrees clockwise from the map's north; inside pdr radians.
 
@@ -9,7 +9,8 @@ use crate::error::{Error, Result};
 /// Trajectory file formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
-    /// `t,x,y,heading[,std_x,std_y]` with a header.
+    /// `t,x,y,heading[,std_x,std_y][,floor]` with a header (`floor` when the walk has a floor
+    /// track: a barometer or a known start floor).
     Csv,
     /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
     /// rotation about the map's up axis from x (east) to the walking direction.
@@ -83,6 +84,7 @@ pub fn trajectory_text(
                     "properties": {
                         "name": "pdr trajectory",
                         "t_s": rows.iter().map(|r| r.t).collect::<Vec<_>>(),
+                        "floor": rows.iter().map(|r| r.floor).collect::<Vec<_>>(),
                     },
                 }],
             });
@@ -90,11 +92,13 @@ pub fn trajectory_text(
         }
         OutputFormat::Csv => {
             let with_std = rows.first().is_some_and(|r| r.std.is_some());
+            let with_floor = rows.iter().any(|r| r.floor.is_some());
             text.push_str(if with_std {
-                "t,x,y,heading,std_x,std_y\n"
+                "t,x,y,heading,std_x,std_y"
             } else {
-                "t,x,y,heading\n"
+                "t,x,y,heading"
             });
+            text.push_str(if with_floor { ",floor\n" } else { "\n" });
             for r in rows {
                 text.push_str(&format!(
                     "{:.3},{:.3},{:.3},{:.2}",
@@ -105,6 +109,12 @@ pub fn trajectory_text(
                 ));
                 if let Some([sx, sy]) = r.std {
                     text.push_str(&format!(",{sx:.3},{sy:.3}"));
+                }
+                if with_floor {
+                    text.push(',');
+                    if let Some(f) = r.floor {
+                        text.push_str(&f.to_string());
+                    }
                 }
                 text.push('\n');
             }

@@ -4,8 +4,10 @@
 //! - [`mod@resample`]: irregular timestamps (jitter, duplicates, gaps) to a uniform rate;
 //! - [`butterworth`]: low-pass design, causal streaming filter, zero-phase offline filter;
 //! - [`gaussian`]: Gaussian FIR smoothing (Salvi et al. 2018 window convention);
-//! - [`moving`]: moving mean and standard deviation over a fixed window.
+//! - [`moving`]: moving mean and standard deviation over a fixed window;
+//! - [`barometer`]: height from pressure (the hypsometric equation).
 
+pub mod barometer;
 pub mod butterworth;
 pub mod gaussian;
 pub mod moving;

@@ -28,6 +28,15 @@ pub struct TrackOpts {
     /// estimate (e.g. a phone picked up and waved before the walk).
     #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = crate::finite)]
     pub start_time: Option<f64>,
+    /// The floor the walk starts on (0 ground, negative below) [default: the first
+    /// waypoint's floor, else 0 with a barometer]. Floor changes come from the barometer;
+    /// every trajectory then gets a `floor` column.
+    #[arg(long, value_name = "F", allow_hyphen_values = true)]
+    pub start_floor: Option<i32>,
+    /// The storey height (floor to floor) in metres, for the floor changes from the
+    /// barometer [default: 3.5, or the settings file's `events.storey_m`].
+    #[arg(long, value_name = "M", value_parser = crate::finite)]
+    pub storey: Option<f64>,
     /// Landmark events: a CSV `t,type[,device][,confidence]` (t on the recording's clock),
     /// `detect` (pdr's detectors, see `pdr events`), or `truth` (the recording's own true
     /// events, e.g. a simulation's: the upper bound). Each event reweights the particles by
@@ -122,6 +131,7 @@ impl TrackOpts {
         f.particles = self.particles.unwrap_or(f.particles);
         f.seed = self.seed.unwrap_or(f.seed);
         f.smoothing = self.smooth.unwrap_or(f.smoothing);
+        s.events.storey_m = self.storey.unwrap_or(s.events.storey_m);
         s.check()?;
         let (events, notes) = match &self.events {
             Some(p) => EventSource::parse(p)?,
@@ -145,6 +155,7 @@ impl TrackOpts {
             events,
             snapshot: 0,
             progress: Default::default(),
+            start_floor: self.start_floor,
         })
     }
 

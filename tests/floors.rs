@@ -1,0 +1,125 @@
+//! Floors from the barometer end to end (issue 14): a simulated walk whose pressure is
+//! rewritten to climb one storey by stairs and ride two down by lift gets those floor
+//! changes, a `floor` column in its trajectory, and the note that says them.
+
+mod common;
+use common::pdr;
+
+/// A simulated walk (phone at 100 Hz, pressure at 10 Hz) with `height(t)` (m) added to its
+/// pressure column.
+fn walk_with_height(dir: &std::path::Path, height: impl Fn(f64) -> f64) -> std::path::PathBuf {
+    let out = dir.join("walk");
+    let r = pdr(&[
+        "simulate",
+        "--minutes",
+        "2",
+        "--seed",
+        "4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let phone = out.join("phone.csv");
+    let text = std::fs::read_to_string(&phone).unwrap();
+    let mut lines = Vec::new();
+    let mut col = None;
+    for line in text.lines() {
+        if line.starts_with('#') {
+            lines.push(line.to_string());
+            continue;
+        }
+        let mut f: Vec<String> = line.split(',').map(str::to_string).collect();
+        match col {
+            None => col = f.iter().position(|c| c.starts_with("p[")),
+            Some(c) => {
+                if let (Ok(t), Ok(p)) = (f[0].parse::<f64>(), f[c].parse::<f64>()) {
+                    let z = height(t);
+                    f[c] = format!(
+                        "{:.4}",
+                        p * (-z / pdr::signal::barometer::SCALE_HEIGHT_M).exp()
+                    );
+                }
+            }
+        }
+        lines.push(f.join(","));
+    }
+    assert!(col.is_some(), "the simulated phone has a pressure column");
+    std::fs::write(&phone, lines.join("\n") + "\n").unwrap();
+    out
+}
+
+#[test]
+fn stairs_up_and_a_lift_down_make_floor_changes_on_every_pose() {
+    let dir = tempfile::tempdir().unwrap();
+    let ramp = |t: f64, a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
+    // Up one 3.5 m storey over 20 s from t = 30 s, down two (7 m) in 8 s from t = 80 s.
+    let walk = walk_with_height(dir.path(), |t| {
+        3.5 * ramp(t, 30.0, 20.0) - 7.0 * ramp(t, 80.0, 8.0)
+    });
+    let traj = dir.path().join("t.csv");
+    let r = pdr(&[
+        "track",
+        walk.to_str().unwrap(),
+        "--no-map",
+        "--start",
+        "0,0",
+        "--start-floor",
+        "2",
+        "-o",
+        traj.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("start on floor 2, changes +1 at") && r.stderr.contains("-2 at"),
+        "{}",
+        r.stderr
+    );
+    let text = std::fs::read_to_string(&traj).unwrap();
+    assert!(text.starts_with("t,x,y,heading,floor\n"), "{text}");
+    let floor_at = |t0: f64| -> i64 {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[0].parse::<f64>().unwrap() <= t0)
+            .last()
+            .map(|f| f[4].parse().unwrap())
+            .unwrap()
+    };
+    assert_eq!(floor_at(20.0), 2);
+    assert_eq!(floor_at(70.0), 3);
+    assert_eq!(floor_at(110.0), 1);
+    // The same walk without touching its pressure: one floor throughout.
+    let flat = tempfile::tempdir().unwrap();
+    let walk = walk_with_height(flat.path(), |_| 0.0);
+    let r = pdr(&[
+        "track",
+        walk.to_str().unwrap(),
+        "--no-map",
+        "--start",
+        "0,0",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("start on floor 0, no floor change"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stdout.lines().skip(1).all(|l| l.ends_with(",0")),
+        "{}",
+        r.stdout
+    );
+}
+
+#[test]
+fn a_bad_start_floor_is_an_error_not_a_panic() {
+    let r = pdr(&[
+        "track",
+        common::fixture("ilc/site1").to_str().unwrap(),
+        "--no-map",
+        "--start-floor",
+        "two",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("--start-floor"), "{}", r.stderr);
+}
