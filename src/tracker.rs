@@ -67,6 +67,9 @@ pub enum Update {
     /// A subsample of the particles after a filter step, when asked for with
     /// [`TrackerSetup::snapshot`].
     Particles(Vec<[f32; 2]>),
+    /// A floor change from the barometer ([`Tracker::push_pressure`]), once its new level
+    /// is certain (8 s after the climb by default); poses after it carry the new floor.
+    FloorChange(crate::events::FloorChange),
 }
 
 /// The particle filter's part of a [`TrackerSetup`] (its settings are
@@ -100,6 +103,9 @@ pub struct TrackerSetup {
     pub six_axis: bool,
     /// Emit [`Update::Particles`] with up to this many particles per step (0: none).
     pub snapshot: usize,
+    /// The floor the walk starts on: every pose then carries a floor (0 when pressure
+    /// samples come without one).
+    pub start_floor: Option<i32>,
 }
 
 /// Sensors in the order the attitude filter takes samples of equal time.
@@ -141,6 +147,9 @@ pub struct Tracker {
     /// Why the particle filter did not start (given by `finish`).
     error: Option<crate::Error>,
     scratch: Vec<Step>,
+    /// The barometer's floor track (from the first pressure sample), and the floor now.
+    floors: Option<crate::events::FloorTracker>,
+    floor: Option<i32>,
 }
 
 impl Tracker {
@@ -196,8 +205,47 @@ impl Tracker {
             finished: false,
             error: None,
             scratch: Vec::new(),
+            floors: None,
+            floor: setup.start_floor,
             setup,
         })
+    }
+
+    /// A pressure sample, hPa: the floor track (see [`crate::events::floors`]). Returns
+    /// [`Update::FloorChange`] when a change becomes certain.
+    pub fn push_pressure(&mut self, t: f64, hpa: f64) -> Vec<Update> {
+        if self.finished {
+            return Vec::new();
+        }
+        let events = &self.setup.options.settings.events;
+        let f = self
+            .floors
+            .get_or_insert_with(|| crate::events::FloorTracker::new(events));
+        let floor = self.floor.get_or_insert(0);
+        match f.push(t, hpa) {
+            Some(c) => {
+                *floor += c.floors;
+                vec![Update::FloorChange(c)]
+            }
+            None => Vec::new(),
+        }
+    }
+
+    /// The floor now, when known (a start floor or pressure samples).
+    pub fn floor(&self) -> Option<i32> {
+        self.floor
+    }
+
+    /// Every pose in `out` without a floor gets the floor now.
+    fn stamp(&self, out: &mut [Update]) {
+        let Some(f) = self.floor else { return };
+        for u in out {
+            if let Update::DeadReckoned(p) | Update::Filtered(p) | Update::Smoothed(p) = u
+                && p.floor.is_none()
+            {
+                p.floor = Some(f);
+            }
+        }
     }
 
     /// An accelerometer sample, m/s² with gravity, in the phone's frame.
@@ -259,6 +307,7 @@ impl Tracker {
         }
         self.queues[sensor].push_back((t, v));
         self.drain(false, &mut out);
+        self.stamp(&mut out);
         out
     }
 
@@ -285,6 +334,11 @@ impl Tracker {
         }
         if let Some(f) = &mut self.filter {
             out.extend(f.finish().into_iter().map(Update::Smoothed));
+        }
+        self.stamp(&mut out);
+        if let Some(c) = self.floors.as_mut().and_then(|f| f.finish()) {
+            *self.floor.get_or_insert(0) += c.floors;
+            out.push(Update::FloorChange(c));
         }
         self.finished = true;
         match self.error.take() {

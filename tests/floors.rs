@@ -123,3 +123,65 @@ fn a_bad_start_floor_is_an_error_not_a_panic() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("--start-floor"), "{}", r.stderr);
 }
+
+/// The streaming tracker: pressure samples pushed between the others give floor changes as
+/// they become certain, and the poses after them carry the new floor.
+#[test]
+fn the_streaming_tracker_follows_the_floors() {
+    use pdr::SensorKind::{Accelerometer, Gyroscope, Magnetometer, Pressure};
+    use pdr::tracker::{Tracker, Update};
+    let dir = tempfile::tempdir().unwrap();
+    let ramp = |t: f64, a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
+    let walk = walk_with_height(dir.path(), |t| -3.5 * ramp(t, 40.0, 15.0));
+    let rec = pdr::io::read(&walk, None).unwrap();
+    let mut setup = pdr::pipeline::setup_for(&rec, &Default::default());
+    setup.start_floor = Some(1);
+    let mut tr = Tracker::new(setup).unwrap();
+    let mut samples: Vec<(f64, usize, Vec<f64>)> = Vec::new();
+    for (k, kind) in [Gyroscope, Accelerometer, Magnetometer, Pressure]
+        .into_iter()
+        .enumerate()
+    {
+        let s = rec.stream(kind).unwrap();
+        for (t, v) in s.rows() {
+            samples.push((t, k, v.to_vec()));
+        }
+    }
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut ups = Vec::new();
+    for (t, k, v) in samples {
+        ups.extend(match k {
+            0 => tr.push_gyro(t, [v[0], v[1], v[2]]),
+            1 => tr.push_accel(t, [v[0], v[1], v[2]]),
+            2 => tr.push_mag(t, [v[0], v[1], v[2]]),
+            _ => tr.push_pressure(t, v[0]),
+        });
+    }
+    ups.extend(tr.finish().unwrap());
+    let changes: Vec<_> = ups
+        .iter()
+        .filter_map(|u| match u {
+            Update::FloorChange(c) => Some(*c),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(changes.len(), 1, "{changes:?}");
+    assert_eq!(changes[0].floors, -1);
+    assert!((changes[0].t() - 47.5).abs() < 6.0, "{:?}", changes[0]);
+    assert_eq!(tr.floor(), Some(0));
+    let floors: Vec<(f64, i32)> = ups
+        .iter()
+        .filter_map(|u| match u {
+            Update::DeadReckoned(p) => Some((p.t, p.floor.unwrap())),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        floors.iter().filter(|p| p.0 < 40.0).all(|p| p.1 == 1),
+        "{floors:?}"
+    );
+    assert!(
+        floors.iter().filter(|p| p.0 > 75.0).all(|p| p.1 == 0),
+        "{floors:?}"
+    );
+}

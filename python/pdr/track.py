@@ -207,7 +207,17 @@ class ParticlesUpdate(NamedTuple):
     xy: np.ndarray
 
 
-Update = Union[PoseUpdate, StepUpdate, AttitudeUpdate, ParticlesUpdate]
+class FloorChangeUpdate(NamedTuple):
+    """A floor change from the barometer: at ``t`` (the middle of the climb), ``floors``
+    up (negative: down), the height change in metres, ``via`` "stairs" or "lift"."""
+
+    t: float
+    floors: int
+    height_m: float
+    via: Optional[str]
+
+
+Update = Union[PoseUpdate, StepUpdate, AttitudeUpdate, ParticlesUpdate, FloorChangeUpdate]
 
 
 def _updates(raw) -> List[Update]:
@@ -220,6 +230,8 @@ def _updates(raw) -> List[Update]:
             out.append(AttitudeUpdate(*u[1:]))
         elif kind == "particles":
             out.append(ParticlesUpdate(u[1]))
+        elif kind == "floor_change":
+            out.append(FloorChangeUpdate(*u[1:]))
         else:
             out.append(PoseUpdate(*u))
     return out
@@ -233,7 +245,8 @@ class Tracker:
     ``start``: None (the origin), ``(x, y)``, ``(x, y, heading_deg)`` or ``"anywhere"``, at
     time ``t0`` (default: the first sample's time). ``six_axis=True``: no magnetometer
     will be pushed; the heading is relative to the start (with a map the filter learns the
-    offset from the walls) and nothing waits for magnetometer samples."""
+    offset from the walls) and nothing waits for magnetometer samples. ``start_floor``:
+    every pose carries a floor (with pressure samples and no start floor, from 0)."""
 
     def __init__(
         self,
@@ -248,6 +261,7 @@ class Tracker:
         attitude_updates: bool = False,
         snapshot: int = 0,
         six_axis: bool = False,
+        start_floor: Optional[int] = None,
     ):
         pre, over = native(settings)
         if map is not None and not isinstance(map, Map):
@@ -261,6 +275,7 @@ class Tracker:
             attitude_updates=attitude_updates,
             snapshot=snapshot,
             six_axis=bool(six_axis),
+            start_floor=None if start_floor is None else int(start_floor),
         )
         self._pre, self._over = pre, over
         self._t: Optional[_pdr.Tracker] = None
@@ -292,6 +307,10 @@ class Tracker:
     def push_rotation(self, t: float, q: Any) -> List[Update]:
         """The phone's rotation vector (w, x, y, z), with heading source rotation-vector."""
         return _updates(self._get(t).push_rotation(float(t), [float(x) for x in q]))
+
+    def push_pressure(self, t: float, hpa: float) -> List[Update]:
+        """Barometer (hPa): the floor track; a change comes as a ``FloorChangeUpdate``."""
+        return _updates(self._get(t).push_pressure(float(t), float(hpa)))
 
     def push_event(self, t: float, kind: str, confidence: float = 1.0) -> None:
         """A landmark event (e.g. "door") at ``t``: reweights the particles near the

@@ -234,7 +234,7 @@ pub fn track<'py>(
 #[pyclass(module = "pdr._pdr")]
 pub struct Tracker {
     t: tracker::Tracker,
-    last: [f64; 4],
+    last: [f64; 5],
 }
 
 fn updates<'py>(py: Python<'py>, ups: Vec<Update>) -> PyResult<Bound<'py, PyList>> {
@@ -260,6 +260,9 @@ fn updates<'py>(py: Python<'py>, ups: Vec<Update>) -> PyResult<Bound<'py, PyList
                 let a: Bound<'py, PyArray2<f64>> = mat(py, xy, 2);
                 out.append(("particles", a))?
             }
+            Update::FloorChange(c) => {
+                out.append(("floor_change", c.t(), c.floors, c.height_m, c.via))?
+            }
         }
     }
     Ok(out)
@@ -283,7 +286,7 @@ impl Tracker {
     /// `start`: None (0,0 at `t0`), "x,y", "x,y,heading_deg" or "anywhere"; `t0` the start
     /// time on the sensors' clock.
     #[new]
-    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0, six_axis=false))]
+    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0, six_axis=false, start_floor=None))]
     fn new(
         preset: &str,
         overrides: &str,
@@ -296,6 +299,7 @@ impl Tracker {
         attitude_updates: bool,
         snapshot: usize,
         six_axis: bool,
+        start_floor: Option<i32>,
     ) -> PyResult<Self> {
         let settings = resolve(preset, overrides, false).or_py()?;
         if !t0.is_finite() {
@@ -356,10 +360,11 @@ impl Tracker {
             attitude_updates,
             snapshot,
             six_axis,
+            start_floor,
         };
         Ok(Tracker {
             t: tracker::Tracker::new(setup).or_py()?,
-            last: [f64::NEG_INFINITY; 4],
+            last: [f64::NEG_INFINITY; 5],
         })
     }
     fn push_accel<'py>(
@@ -401,6 +406,18 @@ impl Tracker {
         let q = sensor::<4>(pdr::SensorKind::RotationVector, t, q)?;
         self.check(3, t, "rotation vector")?;
         updates(py, self.t.push_rotation(t, q))
+    }
+    /// A pressure sample (hPa): the floor track; a floor change comes back as
+    /// ("floor_change", t, floors, height_m, via).
+    fn push_pressure<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        hpa: f64,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let [p] = sensor::<1>(pdr::SensorKind::Pressure, t, vec![hpa])?;
+        self.check(4, t, "pressure")?;
+        updates(py, self.t.push_pressure(t, p))
     }
     /// A landmark event (e.g. "door") at t.
     #[pyo3(signature = (t, kind, confidence=1.0))]

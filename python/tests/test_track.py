@@ -155,3 +155,20 @@ def test_six_axis_streaming_tracker_needs_no_magnetometer():
     filtered = [u for u in ups if isinstance(u, pdr.PoseUpdate) and u.kind == "filtered"]
     assert len(steps) > 20 and all(u.heading is not None for u in steps[2:])
     assert len(filtered) > 20
+
+
+def test_streaming_tracker_floor_changes_from_pressure():
+    # 10 Hz pressure: 60 s on a floor, 15 s down 3.5 m (0.41 hPa), 40 s on the floor below.
+    tr = pdr.Tracker(start_floor=2)
+    changes = []
+    for i in range(1150):
+        t = i / 10.0
+        z = -3.5 * min(max((t - 60.0) / 15.0, 0.0), 1.0)
+        p = 980.0 * np.exp(-z / 8434.4) + 0.01 * np.sin(7.0 * i)
+        changes += [u for u in tr.push_pressure(t, p) if isinstance(u, pdr.FloorChangeUpdate)]
+    changes += [u for u in tr.finish() if isinstance(u, pdr.FloorChangeUpdate)]
+    assert len(changes) == 1 and changes[0].floors == -1
+    assert abs(changes[0].t - 67.5) < 6.0 and abs(changes[0].height_m + 3.5) < 0.3
+    with pytest.raises(pdr.InvalidArray):
+        tr2 = pdr.Tracker()
+        tr2.push_pressure(1.0, float("nan"))
