@@ -23,10 +23,22 @@ pub struct WaypointError {
     pub floor_error: Option<i32>,
 }
 
-/// The floor of the last pose at or before `t` (the first pose's before it).
+/// The floor of the pose nearest in time to `t` (a waypoint's time falls between steps).
 fn floor_at(track: &[Pose], t: f64) -> Option<i32> {
-    let i = track.partition_point(|p| p.t <= t);
-    track.get(i.saturating_sub(1))?.floor
+    let i = track.partition_point(|p| p.t < t);
+    let near = match (i.checked_sub(1).and_then(|j| track.get(j)), track.get(i)) {
+        (Some(a), Some(b)) => {
+            if t - a.t <= b.t - t {
+                a
+            } else {
+                b
+            }
+        }
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => return None,
+    };
+    near.floor
 }
 
 pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointError> {

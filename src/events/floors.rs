@@ -126,9 +126,10 @@ impl FloorTracker {
         };
         self.floor += n;
         self.anchor = Some(here);
+        let lag = 0.5 * self.smooth_s;
         Some(FloorChange {
-            t_start: self.t_near.min(first),
-            t_end: first,
+            t_start: self.t_near.min(first) - lag,
+            t_end: first - lag,
             floors: n,
             height_m: d,
             via: None,
@@ -188,10 +189,12 @@ impl FloorTracker {
             };
             self.floor += n;
             self.anchor = Some(here);
+            // The moving mean lags the pressure by half its window.
+            let lag = 0.5 * self.smooth_s;
             let t_end = self.window.front().map_or(t, |w| w.0);
             let change = FloorChange {
-                t_start: self.t_near.min(t_end),
-                t_end,
+                t_start: self.t_near.min(t_end) - lag,
+                t_end: t_end - lag,
                 floors: n,
                 height_m: d,
                 via: None,

@@ -1,12 +1,12 @@
 //! pdr's recording folder (what `pdr simulate` writes): `phone.csv` and optionally
 //! `watch.csv` (pdr's CSV, one device each, each on its own clock), and ground truth in
-//! `truth_steps.csv` (`t`), `truth_positions.csv` (`t,x,y,heading`, read as waypoints; their
+//! `truth_steps.csv` (`t`), `truth_positions.csv` (`t,x,y,heading[,floor]`, read as waypoints; their
 //! path is the true walked distance) and
 //! `truth_events.csv` (`t,type`), all on the phone's clock.
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::io::Format;
 use crate::io::table::Table;
 use crate::recording::{Recording, Waypoint};
@@ -48,17 +48,32 @@ pub fn read(dir: &Path) -> Result<Recording> {
     }
     if let Some(pos) = super::text::find_in(dir, "truth_positions.csv") {
         let t = Table::read(&pos)?;
-        let e = "t,x,y[,heading]";
+        let e = "t,x,y[,heading][,floor]";
         let (ct, cx, cy) = (t.need("t", e)?, t.need("x", e)?, t.need("y", e)?);
+        let cf = t.col("floor");
         let mut w: Vec<Waypoint> = t
             .rows
             .iter()
             .map(|(n, f)| {
+                let floor = match cf {
+                    Some(c) => {
+                        let v = t.f64(*n, f, c, "floor")?;
+                        if v.fract() != 0.0 || v.abs() > 1000.0 {
+                            return Err(Error::parse(
+                                &pos,
+                                *n,
+                                format!("floor {v} is not a whole floor number"),
+                            ));
+                        }
+                        Some(v as i32)
+                    }
+                    None => None,
+                };
                 Ok(Waypoint {
                     t: t.f64(*n, f, ct, "t")?,
                     x: t.f64(*n, f, cx, "x")?,
                     y: t.f64(*n, f, cy, "y")?,
-                    floor: None,
+                    floor,
                 })
             })
             .collect::<Result<_>>()?;

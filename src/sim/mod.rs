@@ -72,6 +72,22 @@ pub struct SimSettings {
     pub watch_offset_s: f64,
     /// Disturbance of the magnetic field next to walls, µT.
     pub mag_disturbance_ut: f64,
+    /// Floors of the building: 1, the plan alone; 2-5, the plan stacked that many times,
+    /// joined by stairs (a 5.5 m flight along the corridor's east end, x 33 → 38.5 m) and a
+    /// lift (at its west end, x 1.5 m) of the bundled office (other plans: its corridor
+    /// points must be free).
+    pub floors: usize,
+    /// Storey height (floor to floor), m.
+    pub storey_m: f64,
+    /// Room visits on a floor before going to another.
+    pub visits_per_floor: usize,
+    /// Chance of taking the lift rather than the stairs.
+    pub lift_share: f64,
+    /// Multi-floor walks: the weather's pressure trend is drawn from N(0, this), hPa per
+    /// hour ...
+    pub weather_hpa_per_h: f64,
+    /// ... and the barometer drifts as a random walk of this much per √hour, hPa.
+    pub baro_drift_hpa: f64,
 }
 
 impl Default for SimSettings {
@@ -92,6 +108,12 @@ impl Default for SimSettings {
             door_s: [2.2, 2.8],
             watch_offset_s: 0.37,
             mag_disturbance_ut: 10.0,
+            floors: 1,
+            storey_m: 3.5,
+            visits_per_floor: 2,
+            lift_share: 0.4,
+            weather_hpa_per_h: 0.5,
+            baro_drift_hpa: 0.1,
         }
     }
 }
@@ -102,6 +124,8 @@ enum Pause {
     None,
     Still(f64),
     Door(f64),
+    /// A lift ride: the pause's length and the height change.
+    Lift(f64, f64),
 }
 
 /// A straight-line polyline to walk, then a pause.
@@ -109,6 +133,8 @@ enum Pause {
 struct Leg {
     path: Vec<[f64; 2]>,
     pause: Pause,
+    /// The height climbed along the path (stairs), m.
+    dz: f64,
 }
 
 /// The simulated walk.
@@ -119,6 +145,8 @@ pub struct Simulation {
     pub watch: Vec<[f64; 10]>,
     /// Per step: t, x, y, heading (azimuth, rad).
     pub positions: Vec<[f64; 4]>,
+    /// Per step, its floor (multi-floor walks; empty on one floor).
+    pub floors: Vec<i32>,
     /// (t, type) on the phone's clock.
     pub events: Vec<(f64, &'static str)>,
     pub settings: SimSettings,
@@ -153,7 +181,13 @@ impl SimSettings {
             range(key, b, a, 600.0)?;
         }
         range("watch_offset_s", self.watch_offset_s, -86400.0, 86400.0)?;
-        range("mag_disturbance_ut", self.mag_disturbance_ut, 0.0, 1000.0)
+        range("mag_disturbance_ut", self.mag_disturbance_ut, 0.0, 1000.0)?;
+        range("floors", self.floors as f64, 1.0, 5.0)?;
+        range("storey_m", self.storey_m, 2.0, 10.0)?;
+        range("visits_per_floor", self.visits_per_floor as f64, 1.0, 100.0)?;
+        range("lift_share", self.lift_share, 0.0, 1.0)?;
+        range("weather_hpa_per_h", self.weather_hpa_per_h, 0.0, 10.0)?;
+        range("baro_drift_hpa", self.baro_drift_hpa, 0.0, 10.0)
     }
 }
 
@@ -184,6 +218,7 @@ fn fixed_route(map: &FloorMap, r: &[[f64; 2]]) -> Result<Vec<Leg>> {
         legs.push(Leg {
             path,
             pause: Pause::None,
+            dz: 0.0,
         });
     }
     Ok(legs)
@@ -225,6 +260,7 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
     let mut t = 0.0;
     let mut last = usize::MAX;
     let mut tries = 0;
+    let (mut visits, mut floor) = (0usize, 0usize);
     while t < duration && tries < 10_000 {
         tries += 1;
         let k = rng.random_range(0..doors.len());
@@ -268,9 +304,13 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
             *t += length(&path) / speed
                 + match pause {
                     Pause::None => 0.0,
-                    Pause::Still(d) | Pause::Door(d) => d,
+                    Pause::Still(d) | Pause::Door(d) | Pause::Lift(d, _) => d,
                 };
-            legs.push(Leg { path, pause });
+            legs.push(Leg {
+                path,
+                pause,
+                dz: 0.0,
+            });
         };
         add(near.1, door, &mut t);
         let mut through = vec![near.0, far];
@@ -291,9 +331,50 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
         add(vec![far, near.0], corridor_pause, &mut t);
         here = near.0;
         last = k;
+        visits += 1;
+        if s.floors > 1 && visits % s.visits_per_floor == 0 && t < duration {
+            // To another floor: up from the lowest, down from the highest, else either.
+            let up = match floor {
+                0 => true,
+                f if f + 1 >= s.floors => false,
+                _ => rng.random::<bool>(),
+            };
+            let dz = if up { s.storey_m } else { -s.storey_m };
+            floor = if up { floor + 1 } else { floor - 1 };
+            if rng.random::<f64>() < s.lift_share {
+                let path = route::plan(&map.grid, here, LIFT).unwrap_or_else(|| vec![here, LIFT]);
+                let ride = 6.0 + dz.abs() / 1.5;
+                t += length(&path) / speed + ride;
+                legs.push(Leg {
+                    path,
+                    pause: Pause::Lift(ride, dz),
+                    dz: 0.0,
+                });
+                here = LIFT;
+            } else {
+                let path = route::plan(&map.grid, here, STAIRS[0])
+                    .unwrap_or_else(|| vec![here, STAIRS[0]]);
+                t += (length(&path) + length(&STAIRS)) / speed;
+                legs.push(Leg {
+                    path,
+                    pause: Pause::None,
+                    dz: 0.0,
+                });
+                legs.push(Leg {
+                    path: STAIRS.to_vec(),
+                    pause: Pause::None,
+                    dz,
+                });
+                here = STAIRS[1];
+            }
+        }
     }
     Ok(legs)
 }
+
+/// The bundled office's stairs (a straight flight, start and end) and lift, stacked.
+const STAIRS: [[f64; 2]; 2] = [[33.0, 10.0], [38.5, 10.0]];
+const LIFT: [f64; 2] = [1.5, 10.0];
 
 fn length(p: &[[f64; 2]]) -> f64 {
     p.windows(2)
@@ -327,7 +408,10 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
     let mut t = 1.0; // one second standing at the start
     let start = legs.first().map(|l| l.path[0]).unwrap_or([0.0, 0.0]);
     let mut last_pos = start;
+    // Height changes: (start, end, metres), by stairs or by lift.
+    let mut ramps: Vec<(f64, f64, f64)> = Vec::new();
     for leg in legs {
+        let leg_t0 = t;
         let total = length(&leg.path);
         let cadence = (s.cadence_hz + s.cadence_sd * n01.sample(rng)).max(1.0);
         let mut walked = 0.0;
@@ -339,15 +423,22 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
             steps.push((t, p, h, 1.0 + 0.15 * n01.sample(rng).clamp(-2.0, 2.0)));
             last_pos = p;
         }
+        if leg.dz != 0.0 {
+            ramps.push((leg_t0, t, leg.dz));
+        }
         match leg.pause {
             Pause::None => {}
-            Pause::Still(d) | Pause::Door(d) => {
+            Pause::Still(d) | Pause::Door(d) | Pause::Lift(d, _) => {
                 // The pause starts half a step after the last heel strike.
                 let t0 = t + 0.5 / cadence;
                 pauses.push((t0, t0 + d, leg.pause));
                 events.push((t0, "still"));
                 if let Pause::Door(_) = leg.pause {
                     events.push((t0 + 1.0, "door"));
+                }
+                if let Pause::Lift(_, dz) = leg.pause {
+                    // Doors close for 3 s, the ride, doors open for 3 s.
+                    ramps.push((t0 + 3.0, t0 + d - 3.0, dz));
                 }
                 t = t0 + d;
             }
@@ -549,6 +640,23 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
     let mut watch = Vec::with_capacity(n / 2 + 1);
     let watch_every = (s.phone_hz / s.watch_hz).round().max(1.0) as usize;
     let pressure_every = (s.phone_hz / 10.0).round().max(1.0) as usize;
+    let z_at = |t: f64| -> f64 {
+        ramps
+            .iter()
+            .map(|&(a, b, dz)| dz * ((t - a) / (b - a).max(1e-3)).clamp(0.0, 1.0))
+            .sum()
+    };
+    // Multi-floor walks: the weather's trend (hPa/s) and the barometer's drift (a random
+    // walk per pressure sample); a one-floor walk draws nothing more, so it stays the walk
+    // its seed always gave.
+    let multi = s.floors > 1;
+    let weather = if multi {
+        s.weather_hpa_per_h * n01.sample(rng) / 3600.0
+    } else {
+        0.0
+    };
+    let drift_step = s.baro_drift_hpa * (pressure_every as f64 * dt / 3600.0).sqrt();
+    let mut drift = 0.0;
     for i in 0..n {
         let ti = i as f64 * dt;
         let st = &states[i];
@@ -561,7 +669,16 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
         let w = rate(&phone_q, i) + gyro_b + noise3(rng, 0.003);
         let m = q.inverse() * m_w + mag_b + noise3(rng, 0.3);
         let p = if i % pressure_every == 0 {
-            1013.25 + 0.03 * n01.sample(rng)
+            if multi {
+                drift += drift_step * n01.sample(rng);
+                let z = z_at(ti);
+                1013.25 * (-z / crate::signal::barometer::SCALE_HEIGHT_M).exp()
+                    + weather * ti
+                    + drift
+                    + 0.03 * n01.sample(rng)
+            } else {
+                1013.25 + 0.03 * n01.sample(rng)
+            }
         } else {
             f64::NAN
         };
@@ -598,11 +715,20 @@ fn render(map: &FloorMap, legs: &[Leg], s: &SimSettings, rng: &mut SmallRng) -> 
         .iter()
         .map(|&(t, p, h, _)| [t, p[0], p[1], h])
         .collect();
+    let floors = if multi {
+        steps
+            .iter()
+            .map(|&(t, ..)| (z_at(t) / s.storey_m).round() as i32)
+            .collect()
+    } else {
+        Vec::new()
+    };
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
     Simulation {
         phone,
         watch,
         positions,
+        floors,
         events,
         settings: s.clone(),
         map_name: map.name.clone(),
@@ -673,10 +799,15 @@ impl Simulation {
             );
         }
         put("watch.csv", wa)?;
-        let mut pos = String::from("t,x,y,heading\n");
+        let multi = !self.floors.is_empty();
+        let mut pos = String::from(if multi {
+            "t,x,y,heading,floor\n"
+        } else {
+            "t,x,y,heading\n"
+        });
         let mut st = String::from("t\n");
-        for p in &self.positions {
-            let _ = writeln!(
+        for (k, p) in self.positions.iter().enumerate() {
+            let _ = write!(
                 pos,
                 "{:.3},{:.3},{:.3},{:.2}",
                 p[0],
@@ -684,6 +815,10 @@ impl Simulation {
                 p[2],
                 p[3].to_degrees()
             );
+            if let Some(f) = self.floors.get(k) {
+                let _ = write!(pos, ",{f}");
+            }
+            pos.push('\n');
             let _ = writeln!(st, "{:.3}", p[0]);
         }
         put("truth_positions.csv", pos)?;

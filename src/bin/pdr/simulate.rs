@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --map walk/map.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk --map walk/map.toml --events walk/truth_events.csv\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --floors 3 -o tower            # stairs and a lift between three floors\n  pdr simulate --map walk/map.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk --map walk/map.toml --events walk/truth_events.csv\n\n\
 OUT is a folder: phone.csv and watch.csv (pdr's CSV, one device each; the watch's clock is \
 offset, see sim.toml), truth_positions.csv (t,x,y,heading per step), truth_steps.csv, \
 truth_events.csv (t,type: door, still), sim.toml (the settings), and the map as map.toml + \
@@ -27,6 +27,12 @@ pub struct Args {
     /// Random seed [default: 1, or the settings file's].
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Floors: 2-5 stacks the plan that many times, joined by stairs and a lift at the
+    /// bundled office's corridor ends; the walk changes floor every few room visits and
+    /// the barometer follows (with noise, drift and a weather trend); truth_positions.csv
+    /// gains a floor column [default: 1].
+    #[arg(long, value_name = "N")]
+    pub floors: Option<usize>,
     /// A TOML file with simulator settings (cadence, step length, pauses, clock offset, ...;
     /// see the docs). Options given on the command line win over the file.
     #[arg(long, value_name = "FILE")]
@@ -69,14 +75,23 @@ fn go(a: Args) -> pdr::Result<()> {
     if let Some(seed) = a.seed {
         s.seed = seed;
     }
+    if let Some(f) = a.floors {
+        s.floors = f;
+    }
     s.check()?;
     let sim = pdr::sim::simulate(&map, route.as_deref(), &s)?;
     sim.write(&a.output)?;
     pdr::map::save(&map, &a.output, "map")?;
     let doors = sim.events.iter().filter(|e| e.1 == "door").count();
     let dur = sim.phone.last().map(|r| r[0]).unwrap_or(0.0);
+    let changes = sim.floors.windows(2).filter(|w| w[0] != w[1]).count();
+    let floors = if s.floors > 1 {
+        format!(", {changes} floor changes over {} floors", s.floors)
+    } else {
+        String::new()
+    };
     eprintln!(
-        "simulated {dur:.0} s: {} steps, {doors} doors opened, on {}; written to {}",
+        "simulated {dur:.0} s: {} steps, {doors} doors opened{floors}, on {}; written to {}",
         sim.positions.len(),
         map.name,
         a.output.display()
