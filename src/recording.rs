@@ -394,6 +394,19 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// Where the recording's own metres lie on Earth, when it says: an IPIN logfile's
+    /// local East-North frame (`enu_origin` = "lat,lon" of its first POSI, the same
+    /// projection as [`crate::pose::GeoRef`]).
+    pub fn geo_ref(&self) -> Option<crate::pose::GeoRef> {
+        let (lat, lon) = self.meta.extra.get("enu_origin")?.split_once(',')?;
+        let (lat0, lon0): (f64, f64) = (lat.trim().parse().ok()?, lon.trim().parse().ok()?);
+        (lat0.abs() <= 90.0 && lon0.abs() <= 180.0).then_some(crate::pose::GeoRef {
+            lon0,
+            lat0,
+            phi_deg: lat0,
+        })
+    }
+
     pub fn new(source: &Path, format: Format) -> Recording {
         Recording {
             name: recording_name(source),

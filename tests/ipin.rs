@@ -55,6 +55,21 @@ fn the_ipin_trials_read_and_evaluate() {
             assert_eq!(r["floor_changes"], 0, "{name}");
         }
     }
+    // The trajectory in WGS84 too: it starts on the first POSI's latitude and longitude
+    // (TrainingTrial01 repetition 1: 49.461316433032, 11.110964442580).
+    let one = dir.join("IPIN2023_T3_TrainingTrial01_repetition01.txt.gz");
+    let r = common::pdr(&["track", one.to_str().unwrap(), "--no-map"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let mut lines = r.stdout.lines();
+    assert_eq!(lines.next(), Some("t,x,y,heading,floor,lat,lon"));
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((first[5] - 49.461316433032).abs() < 1e-7, "{first:?}");
+    assert!((first[6] - 11.110964442580).abs() < 1e-7, "{first:?}");
     let ipin = v["pooled_floors"]["shs"]["all"]["ipin_p75"]
         .as_f64()
         .unwrap();

@@ -67,7 +67,22 @@ fn track_csv_and_start_errors() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.starts_with("t,x,y,heading,std_x,std_y\n"));
+    // The ILC floor's outline places the map on Earth: WGS84 columns too.
+    assert!(
+        text.starts_with("t,x,y,heading,std_x,std_y,lat,lon\n"),
+        "{}",
+        &text[..80]
+    );
+    // ILC's frame (lon0, lat0 at the plan's corner, y north): the rows' latitudes grow
+    // with y by 1/111.3 km per metre.
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let (a, b) = (&rows[0], rows.last().unwrap());
+    let dlat_m = (b[6] - a[6]).to_radians() * 6_378_137.0;
+    assert!((dlat_m - (b[2] - a[2])).abs() < 0.01, "{a:?} {b:?}");
     let r = pdr(&[
         "track",
         rec.to_str().unwrap(),

@@ -1,4 +1,4 @@
-//! Trajectory files: CSV (`t,x,y,heading[,std_x,std_y][,floor]`), TUM and GeoJSON.
+//! Trajectory files: CSV (`t,x,y,heading[,std_x,std_y][,floor][,lat,lon]`), TUM and GeoJSON.
 //!
 //! Headings in files are degrees clockwise from the map's north; inside pdr radians.
 
@@ -9,8 +9,10 @@ use crate::error::{Error, Result};
 /// Trajectory file formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
-    /// `t,x,y,heading[,std_x,std_y][,floor]` with a header (`floor` when the walk has a floor
-    /// track: a barometer or a known start floor).
+    /// `t,x,y,heading[,std_x,std_y][,floor][,lat,lon]` with a header (`floor` when the walk
+    /// has a floor track: a barometer or a known start floor; `lat,lon` in WGS84 degrees
+    /// when the frame has a geographic reference: an ILC floor, a lon/lat plan, an IPIN
+    /// logfile's POSI frame).
     Csv,
     /// TUM (evo and most SLAM tools): `t x y z qx qy qz qw`, z = 0, the quaternion a
     /// rotation about the map's up axis from x (east) to the walking direction.
@@ -61,7 +63,7 @@ impl OutputFormat {
     }
 }
 
-/// The trajectory as text in `format`; GeoJSON needs `geo`.
+/// The trajectory as text in `format`; GeoJSON needs `geo`, CSV adds `lat,lon` with it.
 pub fn trajectory_text(
     rows: &[crate::pose::Pose],
     format: OutputFormat,
@@ -98,7 +100,8 @@ pub fn trajectory_text(
             } else {
                 "t,x,y,heading"
             });
-            text.push_str(if with_floor { ",floor\n" } else { "\n" });
+            text.push_str(if with_floor { ",floor" } else { "" });
+            text.push_str(if geo.is_some() { ",lat,lon\n" } else { "\n" });
             for r in rows {
                 text.push_str(&format!(
                     "{:.3},{:.3},{:.3},{:.2}",
@@ -115,6 +118,11 @@ pub fn trajectory_text(
                     if let Some(f) = r.floor {
                         text.push_str(&f.to_string());
                     }
+                }
+                if let Some(g) = geo {
+                    // 1e-7 degrees: 1 cm.
+                    let [lon, lat] = g.lonlat(r.x, r.y);
+                    text.push_str(&format!(",{lat:.7},{lon:.7}"));
                 }
                 text.push('\n');
             }

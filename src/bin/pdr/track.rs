@@ -73,7 +73,11 @@ fn go(a: Args) -> pdr::Result<()> {
         pdr::report::plot_run(out, &rec, map.as_deref(), &run)?;
         eprintln!("plot written to {}", out.display());
     }
-    let geo = map.as_ref().and_then(|m| m.geo);
+    // The map's frame when tracking on one, else the recording's own (IPIN's POSI frame).
+    let geo = match &map {
+        Some(m) => m.geo,
+        None => rec.geo_ref(),
+    };
     let text = trajectory_text(run.best(), format, geo.as_ref())?;
     crate::common::write_output(a.output.as_deref(), &text, "the trajectory")?;
     if a.output.as_ref().is_some_and(|p| p.as_os_str() != "-")
