@@ -276,6 +276,47 @@ pub struct TrackJob {
     pub progress: Progress,
     /// The floor the walk starts on (else the first waypoint's, else 0 with a barometer).
     pub start_floor: Option<i32>,
+    /// Take the declination from the World Magnetic Model where the recording's place and
+    /// day are known (see [`auto_declination`]), instead of `heading.declination_deg`.
+    pub declination_auto: bool,
+}
+
+/// The declination (degrees east) at the recording's place and day from the World Magnetic
+/// Model, with a note saying what was used: the place is the map's geographic reference
+/// (an ILC floor, a lon/lat plan) or the recording's own (an IPIN logfile's first POSI), the
+/// day the recording's ([`Recording::date`]). An error saying which is unknown otherwise.
+pub fn auto_declination(
+    rec: &Recording,
+    map: Option<&FloorMap>,
+) -> std::result::Result<(f64, String), String> {
+    let geo = map.and_then(|m| m.geo).or_else(|| rec.geo_ref()).ok_or(
+        "the recording's place is unknown (no map or recording with a geographic reference)",
+    )?;
+    let date = rec
+        .date()
+        .ok_or("the recording's day is unknown (no start time or date in it)")?;
+    let wmm = |d: &str| crate::attitude::declination::wmm(geo.lat0, geo.lon0, 0.0, d);
+    // The bundled models cover 2020-2029: a day outside them takes the nearest one (the
+    // declination moves by about 0.1° a year).
+    let (w, day) = match wmm(&date) {
+        Ok(w) => (w, date.clone()),
+        Err(_) => {
+            let near = if date.as_str() < "2020-01-01" {
+                "2020-01-01"
+            } else {
+                "2029-12-31"
+            };
+            let w = wmm(near).map_err(|e| e.to_string())?;
+            (w, format!("{near} (the model's day nearest to {date})"))
+        }
+    };
+    Ok((
+        w.declination_deg,
+        format!(
+            "declination {:.2}° from the World Magnetic Model at {:.5}, {:.5} on {day}",
+            w.declination_deg, geo.lat0, geo.lon0
+        ),
+    ))
 }
 
 /// What [`track`] produced.
@@ -292,6 +333,8 @@ pub struct TrackRun {
     pub warnings: Vec<String>,
     /// The floor track, when there is a barometer or a known start floor.
     pub floors: Option<FloorTrack>,
+    /// With `declination_auto`: which declination was used and where it came from.
+    pub declination_note: Option<String>,
 }
 
 /// The floors of a walk: the start floor and the barometer's floor changes.
@@ -378,7 +421,28 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
         }
         warnings.extend(floor_mismatch(rec, map));
     }
-    let sh = steps_and_headings(rec, &job.options)?;
+    let mut declination_note = None;
+    let auto;
+    let options = if job.declination_auto {
+        let mut o = job.options.clone();
+        match auto_declination(rec, map.as_deref()) {
+            Ok((d, note)) => {
+                o.settings.heading.declination_deg = d;
+                declination_note = Some(note);
+            }
+            Err(why) => {
+                declination_note = Some(format!(
+                    "declination auto: {why}; {}° used",
+                    o.settings.heading.declination_deg
+                ))
+            }
+        }
+        auto = o;
+        &auto
+    } else {
+        &job.options
+    };
+    let sh = steps_and_headings(rec, options)?;
     let shs = sh.dead_reckon_from(&start);
     let events = job
         .events
@@ -436,6 +500,7 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
         events,
         warnings,
         floors,
+        declination_note,
     })
 }
 
@@ -447,7 +512,7 @@ impl TrackRun {
 
     /// The floor track, then the filter's notes: walls passed and re-seeds.
     pub fn notes(&self) -> Vec<String> {
-        let mut out = Vec::new();
+        let mut out: Vec<String> = self.declination_note.iter().cloned().collect();
         if let Some(ft) = self.floors.as_ref().filter(|f| f.barometer) {
             let changes: Vec<String> = ft
                 .changes

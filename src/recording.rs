@@ -394,6 +394,42 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// The day the recording was made (`YYYY-MM-DD`), when it says: an ILC trace's
+    /// `startTime` (UTC), a Senslogs start time, an IPIN logfile's `Date of creation`.
+    pub fn date(&self) -> Option<String> {
+        use world_magnetic_model::time::OffsetDateTime;
+        let x = &self.meta.extra;
+        let unix = x
+            .get("start_time_unix_ms")
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .map(|ms| ms / 1000.0)
+            .or_else(|| {
+                x.get("start_time_unix_s")
+                    .and_then(|v| v.trim().parse::<f64>().ok())
+            });
+        if let Some(d) = unix
+            .filter(|s| s.is_finite() && s.abs() < 1e11)
+            .and_then(|s| OffsetDateTime::from_unix_timestamp(s as i64).ok())
+        {
+            return Some(format!(
+                "{:04}-{:02}-{:02}",
+                d.year(),
+                u8::from(d.month()),
+                d.day()
+            ));
+        }
+        // "Wed Jun 14 10:00:58 GMT+02:00 2023" (Java's Date.toString()).
+        let t: Vec<&str> = x.get("created")?.split_whitespace().collect();
+        const MONTHS: [&str; 12] = [
+            "Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec",
+        ];
+        let month = MONTHS.iter().position(|m| Some(m) == t.get(1))? + 1;
+        let day: u32 = t.get(2)?.parse().ok()?;
+        let year: i32 = t.last()?.parse().ok()?;
+        ((1..=31).contains(&day) && (1900..=2200).contains(&year))
+            .then(|| format!("{year:04}-{month:02}-{day:02}"))
+    }
+
     /// Where the recording's own metres lie on Earth, when it says: an IPIN logfile's
     /// local East-North frame (`enu_origin` = "lat,lon" of its first POSI, the same
     /// projection as [`crate::pose::GeoRef`]).

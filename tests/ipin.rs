@@ -70,6 +70,19 @@ fn the_ipin_trials_read_and_evaluate() {
         .collect();
     assert!((first[5] - 49.461316433032).abs() < 1e-7, "{first:?}");
     assert!((first[6] - 11.110964442580).abs() < 1e-7, "{first:?}");
+    // The declination at the museum on the logfile's day (README: about +4.0°).
+    let r = common::pdr(&[
+        "track",
+        one.to_str().unwrap(),
+        "--no-map",
+        "--declination",
+        "auto",
+    ]);
+    assert!(
+        r.stderr.contains("declination 4.0") && r.stderr.contains("on 2023-06-14"),
+        "{}",
+        r.stderr
+    );
     let ipin = v["pooled_floors"]["shs"]["all"]["ipin_p75"]
         .as_f64()
         .unwrap();

@@ -572,3 +572,55 @@ fn a_start_time_holds_the_estimate_until_then() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("outside the recording"), "{}", r.stderr);
 }
+
+/// `--declination auto`: the World Magnetic Model at the ILC floor's place on the trace's
+/// day (Hangzhou, November 2019: the bundled models start in 2020, so their first day), and
+/// a note saying why not where the place is unknown.
+#[test]
+fn declination_auto_says_what_it_used() {
+    let rec = fixture("ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz");
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--declination",
+        "auto",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let note = r
+        .stderr
+        .lines()
+        .find(|l| l.contains("declination"))
+        .unwrap_or_default();
+    assert!(
+        note.contains("World Magnetic Model at 30.29") && note.contains("on 2020-01-01"),
+        "{note}"
+    );
+    // About -5.7° (WMM2020 at Hangzhou).
+    let d: f64 = note
+        .split("declination ")
+        .nth(1)
+        .and_then(|s| s.split('°').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((d + 5.7).abs() < 0.3, "{note}");
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--no-map",
+        "--declination",
+        "auto",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("place is unknown"), "{}", r.stderr);
+    let r = pdr(&[
+        "track",
+        rec.to_str().unwrap(),
+        "--no-map",
+        "--declination",
+        "east",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+}

@@ -111,6 +111,7 @@ pub fn job(
         progress: Default::default(),
         // The first waypoint's floor, else 0 with a barometer.
         start_floor: None,
+        declination_auto: false,
     })
 }
 

@@ -30,6 +30,22 @@ pub fn declination(s: &str) -> Result<f64, String> {
     in_range(s, -180.0, 180.0, "degrees")
 }
 
+/// `--declination DEG|auto`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Declination {
+    Deg(f64),
+    Auto,
+}
+
+/// A magnetic declination in degrees, or `auto` (the World Magnetic Model's).
+pub fn declination_or_auto(s: &str) -> Result<Declination, String> {
+    if s.trim().eq_ignore_ascii_case("auto") {
+        Ok(Declination::Auto)
+    } else {
+        declination(s).map(Declination::Deg)
+    }
+}
+
 pub fn latitude(s: &str) -> Result<f64, String> {
     in_range(s, -90.0, 90.0, "degrees")
 }

@@ -61,9 +61,12 @@ pub struct TrackOpts {
     /// Step heading method: auto, axis or pca [default: auto].
     #[arg(long, value_name = "METHOD")]
     pub heading_method: Option<HeadingMethod>,
-    /// Magnetic declination, degrees east (the map's y axis is then true north) [default: 0].
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true, value_parser = crate::declination)]
-    pub declination: Option<f64>,
+    /// Magnetic declination, degrees east (the map's y axis is then true north), or `auto`:
+    /// the World Magnetic Model's at the recording's place (the map's geographic reference,
+    /// or an IPIN logfile's first POSI) and day (the recording's start), 0 where either is
+    /// unknown; the note says what was used [default: 0, or the settings file's].
+    #[arg(long, value_name = "DEG|auto", allow_hyphen_values = true, value_parser = crate::parse::declination_or_auto)]
+    pub declination: Option<crate::parse::Declination>,
     /// One settings file for every stage (`[steps]`, `[length]`, `[attitude]`, `[heading]`,
     /// `[filter]`, `[events]`; see docs/settings.md). The flags win over it.
     #[arg(long, value_name = "FILE")]
@@ -126,7 +129,9 @@ impl TrackOpts {
         let h = &mut s.heading;
         h.source = self.heading_source.unwrap_or(h.source);
         h.method = self.heading_method.unwrap_or(h.method);
-        h.declination_deg = self.declination.unwrap_or(h.declination_deg);
+        if let Some(crate::parse::Declination::Deg(d)) = self.declination {
+            h.declination_deg = d;
+        }
         let f = &mut s.filter;
         f.particles = self.particles.unwrap_or(f.particles);
         f.seed = self.seed.unwrap_or(f.seed);
@@ -156,6 +161,7 @@ impl TrackOpts {
             snapshot: 0,
             progress: Default::default(),
             start_floor: self.start_floor,
+            declination_auto: self.declination == Some(crate::parse::Declination::Auto),
         })
     }
 
