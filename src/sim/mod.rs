@@ -372,6 +372,36 @@ fn random_route(map: &FloorMap, s: &SimSettings, rng: &mut SmallRng) -> Result<V
     Ok(legs)
 }
 
+/// The building spec of a multi-floor walk: the plan (`map.toml`, written beside it) for
+/// every floor, the stairs (a disc over the flight) and the lift.
+pub fn building_toml(s: &SimSettings) -> String {
+    let mut t = format!(
+        "# pdr simulate --floors {}: the plan stacked, stairs and a lift\nname = \"pdr simulator office, {} floors\"\nstorey_m = {}\n",
+        s.floors, s.floors, s.storey_m
+    );
+    for k in 0..s.floors {
+        let _ = write!(t, "\n[[floors]]\nindex = {k}\nmap = \"map.toml\"\n");
+    }
+    let all: Vec<String> = (0..s.floors).map(|k| k.to_string()).collect();
+    let mid = [
+        0.5 * (STAIRS[0][0] + STAIRS[1][0]),
+        0.5 * (STAIRS[0][1] + STAIRS[1][1]),
+    ];
+    let half = 0.5 * length(&STAIRS);
+    let _ = write!(
+        t,
+        "\n[[connectors]]\nkind = \"stairs\"\nfloors = [{}]\nx = {}\ny = {}\nradius_m = {}\n\n[[connectors]]\nkind = \"lift\"\nfloors = [{}]\nx = {}\ny = {}\nradius_m = 1.5\n",
+        all.join(", "),
+        mid[0],
+        mid[1],
+        half + 0.5,
+        all.join(", "),
+        LIFT[0],
+        LIFT[1]
+    );
+    t
+}
+
 /// The bundled office's stairs (a straight flight, start and end) and lift, stacked.
 const STAIRS: [[f64; 2]; 2] = [[33.0, 10.0], [38.5, 10.0]];
 const LIFT: [f64; 2] = [1.5, 10.0];
@@ -828,6 +858,9 @@ impl Simulation {
             let _ = writeln!(ev, "{t:.3},{k}");
         }
         put("truth_events.csv", ev)?;
+        if self.settings.floors > 1 {
+            put("building.toml", building_toml(&self.settings))?;
+        }
         let toml = toml::to_string(&self.settings).map_err(|e| Error::Settings(e.to_string()))?;
         put(
             "sim.toml",
