@@ -175,6 +175,13 @@ impl StepsAndHeadings {
             input.landmarks.to_vec(),
         )?;
         let mut f = f.with_snapshots(input.snapshot);
+        if let Some((b, start, changes)) = &input.building {
+            f = f.with_building(b.clone(), *start, changes);
+        }
+        let first = Pose {
+            floor: f.floor().or(first.floor),
+            ..first
+        };
         for e in input.events {
             f.push_event(e.clone());
         }
@@ -224,6 +231,13 @@ pub struct FilterInput<'a> {
     pub snapshot: usize,
     /// Called before each step with (steps done, steps in all), for long runs.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Through a building: it, the start floor (`map` is its plan) and the barometer's
+    /// floor changes.
+    pub building: Option<(
+        Arc<crate::map::Building>,
+        i32,
+        &'a [crate::events::FloorChange],
+    )>,
 }
 
 /// A progress report for long work: called with (done, total).
@@ -260,7 +274,8 @@ impl FilterRun {
     }
 }
 
-/// One recording through the whole chain, as `pdr track` runs it.
+/// One recording through the whole chain, as `pdr track` runs it; see [`track_in`] for a
+/// building.
 #[derive(Clone, Debug, Default)]
 pub struct TrackJob {
     pub options: Options,
@@ -404,6 +419,19 @@ pub fn floor_track(
 /// Steps, headings, the step-and-heading trajectory and, on `map`, the particle filter
 /// with the job's events.
 pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Result<TrackRun> {
+    track_in(rec, job, map, None)
+}
+
+/// [`track`] through a building: the particle filter starts on the start floor's plan
+/// (`map` is ignored) and follows the barometer's floor changes through the building's
+/// connectors ([`MapFilter::with_building`]); the floors are those of the building's
+/// heights.
+pub fn track_in(
+    rec: &Recording,
+    job: &TrackJob,
+    map: Option<Arc<FloorMap>>,
+    building: Option<Arc<crate::map::Building>>,
+) -> Result<TrackRun> {
     if map.is_none() && job.start == StartSpec::Anywhere {
         return Err(Error::Settings(
             "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
@@ -447,13 +475,40 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
     let events = job
         .events
         .events_for(rec, &sh.steps, &job.options.settings.events)?;
-    let floors = floor_track(
+    let mut floors = floor_track(
         rec,
         &sh.steps,
         job.start_floor,
         start.t0,
         &job.options.settings.events,
     );
+    if let (Some(b), Some(ft)) = (&building, &mut floors) {
+        // The building's heights say which floor a climb reaches.
+        let mut cur = ft.start;
+        for c in &mut ft.changes {
+            let to = b
+                .floor_at_height(cur, c.height_m)
+                .filter(|&f| f != cur)
+                .unwrap_or(cur + c.floors);
+            c.floors = to - cur;
+            cur = to;
+        }
+    }
+    let start_floor = floors.as_ref().map_or(0, |f| f.start);
+    let map = match &building {
+        Some(b) => Some(
+            b.floor(start_floor)
+                .ok_or_else(|| {
+                    Error::Settings(format!(
+                        "the walk starts on floor {start_floor}, which the building {} does not have (give --start-floor)",
+                        b.source.display()
+                    ))
+                })?
+                .map
+                .clone(),
+        ),
+        None => map,
+    };
     let mut shs = shs;
     let filter = match map {
         Some(map) => {
@@ -477,6 +532,13 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
                         .0
                         .as_deref()
                         .map(|f| f as &(dyn Fn(usize, usize) + Sync)),
+                    building: building.clone().map(|b| {
+                        (
+                            b,
+                            start_floor,
+                            floors.as_ref().map_or(&[][..], |f| &f.changes[..]),
+                        )
+                    }),
                 })?,
             )
         }
@@ -485,7 +547,7 @@ pub fn track(rec: &Recording, job: &TrackJob, map: Option<Arc<FloorMap>>) -> Res
     let mut filter = filter;
     if let Some(ft) = &floors {
         ft.apply(&mut shs);
-        if let Some(f) = &mut filter {
+        if let Some(f) = filter.as_mut().filter(|_| building.is_none()) {
             ft.apply(&mut f.track);
             if let Some(s) = &mut f.smoothed {
                 ft.apply(s);
@@ -513,6 +575,14 @@ impl TrackRun {
     /// The floor track, then the filter's notes: walls passed and re-seeds.
     pub fn notes(&self) -> Vec<String> {
         let mut out: Vec<String> = self.declination_note.iter().cloned().collect();
+        if let Some(f) = &self.filter {
+            out.extend(
+                f.summary
+                    .floor_notes
+                    .iter()
+                    .map(|n| format!("building: {n}")),
+            );
+        }
         if let Some(ft) = self.floors.as_ref().filter(|f| f.barometer) {
             let changes: Vec<String> = ft
                 .changes
@@ -655,9 +725,41 @@ pub struct MapCache {
     maps: std::sync::Mutex<
         std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::map::FloorMap>>,
     >,
+    buildings: std::sync::Mutex<
+        std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::map::Building>>,
+    >,
 }
 
 impl MapCache {
+    /// The building `spec` names: a building spec file, or with `auto` a recording folder's
+    /// own `building.toml` (`pdr simulate --floors` writes one); `None` for a floor plan.
+    pub fn building(
+        &self,
+        rec: &Recording,
+        spec: &std::path::Path,
+    ) -> Result<Option<std::sync::Arc<crate::map::Building>>> {
+        let path = if spec.as_os_str() == "auto" && rec.source.join("building.toml").is_file() {
+            rec.source.join("building.toml")
+        } else if crate::map::is_building(spec) {
+            spec.to_path_buf()
+        } else {
+            return Ok(None);
+        };
+        if let Some(b) = self
+            .buildings
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&path).cloned())
+        {
+            return Ok(Some(b));
+        }
+        let b = std::sync::Arc::new(crate::map::load_building(&path)?);
+        if let Ok(mut m) = self.buildings.lock() {
+            m.insert(path, b.clone());
+        }
+        Ok(Some(b))
+    }
+
     pub fn get(
         &self,
         rec: &Recording,

@@ -244,3 +244,85 @@ fn a_simulated_walk_between_floors_is_tracked_floor_by_floor() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("floors"), "{}", r.stderr);
 }
+
+/// The simulator's building.toml: `pdr map` lists and draws its floors, and the particle
+/// filter tracks through it, changing floor at the stairs and the lift with the barometer.
+#[test]
+fn the_particle_filter_walks_through_a_building() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tower");
+    let r = pdr(&[
+        "simulate",
+        "--floors",
+        "3",
+        "--minutes",
+        "3",
+        "--seed",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let spec = out.join("building.toml");
+    let svg = dir.path().join("b.svg");
+    let r = pdr(&[
+        "map",
+        spec.to_str().unwrap(),
+        "--render",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stdout.contains("3 floors") && r.stdout.contains("stairs"),
+        "{}",
+        r.stdout
+    );
+    for k in 0..3 {
+        assert!(dir.path().join(format!("b_floor{k}.svg")).is_file());
+    }
+    let traj = dir.path().join("t.csv");
+    let r = pdr(&[
+        "track",
+        out.to_str().unwrap(),
+        "--map",
+        "auto",
+        "-o",
+        traj.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("building: ") && r.stderr.contains("floor 0 → 1"),
+        "{}",
+        r.stderr
+    );
+    let text = std::fs::read_to_string(&traj).unwrap();
+    assert!(
+        text.lines().skip(1).all(|l| !l.ends_with(',')),
+        "every pose has a floor"
+    );
+    let r = pdr(&[
+        "eval",
+        "track",
+        out.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--json",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let f = &v["pooled_floors"]["filter"]["all"];
+    assert!(f["hit_rate"].as_f64().unwrap() >= 0.95, "{f}");
+    let p75 = v["pooled"]["filter"]["all"]["p75"].as_f64().unwrap();
+    assert!(p75 < 6.0, "filter p75 {p75}");
+    // A start floor the building does not have is an error.
+    let r = pdr(&[
+        "track",
+        out.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--start-floor",
+        "7",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("floor 7"), "{}", r.stderr);
+}

@@ -140,6 +140,7 @@ fn check(trace: &Path, floor: &Path) {
             pf: &pf,
             snapshot: 0,
             progress: None,
+            building: None,
         })
         .unwrap();
     let mut setup = pipeline::setup_for(&rec, &o);

@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use crate::error::Result;
 use crate::events::Event;
-use crate::map::{FloorMap, Landmark};
+use crate::events::FloorChange;
+use crate::map::{Building, FloorMap, Landmark};
 use crate::pose::Pose;
 use crate::steps::Step;
 
@@ -37,6 +38,8 @@ pub struct FilterSummary {
     /// at which it was re-seeded (for `pdr eval track --explain`).
     pub wall_pass_times: Vec<f64>,
     pub reseed_times: Vec<f64>,
+    /// With a building: each floor change of the cloud (when, from, to, how).
+    pub floor_notes: Vec<String>,
 }
 
 /// The particle filter over a walk, step by step.
@@ -49,7 +52,7 @@ pub struct MapFilter {
     t0: f64,
     heading: f64,
     /// (t, heading) of filter steps not yet smoothed, with the first step's index.
-    unsmoothed: VecDeque<(f64, f64)>,
+    unsmoothed: VecDeque<(f64, f64, Option<i32>)>,
     first_unsmoothed: usize,
     steps: usize,
     particle_steps: usize,
@@ -58,6 +61,12 @@ pub struct MapFilter {
     snapshot: usize,
     wall_pass_times: Vec<f64>,
     reseed_times: Vec<f64>,
+    /// With a building: it, the floor the cloud is on, the barometer's changes not yet due,
+    /// and what happened at those applied.
+    building: Option<Arc<Building>>,
+    floor: i32,
+    floor_changes: VecDeque<FloorChange>,
+    floor_notes: Vec<String>,
 }
 
 /// A pose from the filter's estimate.
@@ -106,9 +115,75 @@ impl MapFilter {
                 snapshot: 0,
                 wall_pass_times: Vec::new(),
                 reseed_times: Vec::new(),
+                building: None,
+                floor: 0,
+                floor_changes: VecDeque::new(),
+                floor_notes: Vec::new(),
             },
             first,
         ))
+    }
+
+    /// Tracking through a building: the cloud starts on floor `start` (the filter's map
+    /// must be that floor's), and each of the barometer's `changes` (in time order) takes it
+    /// to another floor at the change's middle: the particles are first reweighted by a
+    /// Gaussian (sd: the connector's radius) around the connectors between the two floors
+    /// that the climb could use (stairs or escalators for stairs, lifts for a lift), then
+    /// walk on the new floor's plan. The poses carry the floor.
+    pub fn with_building(
+        mut self,
+        building: Arc<Building>,
+        start: i32,
+        changes: &[FloorChange],
+    ) -> Self {
+        self.floor = start;
+        self.floor_changes = changes.iter().copied().collect();
+        self.building = Some(building);
+        self
+    }
+
+    /// The floor the cloud is on (with a building).
+    pub fn floor(&self) -> Option<i32> {
+        self.building.as_ref().map(|_| self.floor)
+    }
+
+    fn change_floor(&mut self, c: &FloorChange) {
+        let Some(b) = self.building.clone() else {
+            return;
+        };
+        let from = self.floor;
+        let to = b
+            .floor_at_height(from, c.height_m)
+            .filter(|&f| f != from)
+            .unwrap_or(from + c.floors);
+        let Some(target) = b.floor(to) else {
+            self.floor_notes.push(format!(
+                "{:.1} s: the barometer says floor {to}, which the building does not have; the cloud stays on floor {from}",
+                c.t()
+            ));
+            return;
+        };
+        let mut ways = b.connectors_between(from, to, c.via);
+        if ways.is_empty() {
+            ways = b.connectors_between(from, to, None);
+        }
+        let points: Vec<[f64; 2]> = ways.iter().map(|w| [w.x, w.y]).collect();
+        let sd = ways.iter().map(|w| w.radius_m).fold(1.0f64, f64::max);
+        let near = self.f.landmark_within(&points, sd, 0.95);
+        self.floor_notes.push(format!(
+            "{:.1} s: floor {from} → {to} ({}){}",
+            c.t(),
+            c.via.unwrap_or("?"),
+            if near {
+                ""
+            } else if points.is_empty() {
+                "; no connector joins them, the cloud moves as it is"
+            } else {
+                "; no particle near a connector, the cloud moves as it is"
+            }
+        ));
+        self.map = target.map.clone();
+        self.floor = to;
     }
 
     /// Keep up to `n` particles' positions per step (for reports, [`MapFilter::particles`]).
@@ -148,6 +223,14 @@ impl MapFilter {
             self.heading = h;
         }
         let l = s.length_m?;
+        // Floor changes that happened before this step's end move the cloud first.
+        while let Some(c) = self.floor_changes.front() {
+            if c.t() > s.t {
+                break;
+            }
+            let c = self.floor_changes.pop_front().expect("front");
+            self.change_floor(&c);
+        }
         // Events that happened before this step's end reweight the cloud first.
         while let Some(e) = self.events.front() {
             if e.t > s.t {
@@ -167,9 +250,10 @@ impl MapFilter {
         if self.f.recoveries() > reseeds {
             self.reseed_times.push(t);
         }
-        let out = pose(t, self.heading + self.offset(), &e);
+        let mut out = pose(t, self.heading + self.offset(), &e);
+        out.floor = self.floor();
         if self.smoothing != Smoothing::Off {
-            self.unsmoothed.push_back((out.t, out.heading));
+            self.unsmoothed.push_back((out.t, out.heading, out.floor));
         }
         Some(out)
     }
@@ -214,10 +298,12 @@ impl MapFilter {
                 self.unsmoothed.pop_front();
                 self.first_unsmoothed += 1;
             }
-            if let Some(&(t, h)) = self.unsmoothed.front()
+            if let Some(&(t, h, fl)) = self.unsmoothed.front()
                 && self.first_unsmoothed == k
             {
-                out.push(pose(t, h, &e));
+                let mut p = pose(t, h, &e);
+                p.floor = fl;
+                out.push(p);
             }
         }
         out
@@ -245,6 +331,7 @@ impl MapFilter {
             mean_particles: self.particle_steps as f64 / self.steps.max(1) as f64,
             wall_pass_times: self.wall_pass_times.clone(),
             reseed_times: self.reseed_times.clone(),
+            floor_notes: self.floor_notes.clone(),
         }
     }
 }

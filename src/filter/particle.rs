@@ -567,10 +567,16 @@ impl ParticleFilter {
     /// weight 1 − `confidence` for a recognised (not logged) event. Returns false, changing
     /// nothing, when no particle is near any of them (the event is then not believed).
     pub fn landmark(&mut self, points: &[[f64; 2]], confidence: f64) -> bool {
+        self.landmark_within(points, self.s.landmark_sd_m, confidence)
+    }
+
+    /// [`ParticleFilter::landmark`] with the Gaussian's sd given (m), e.g. a connector's
+    /// radius.
+    pub fn landmark_within(&mut self, points: &[[f64; 2]], sd_m: f64, confidence: f64) -> bool {
         if points.is_empty() || self.particles.is_empty() {
             return false;
         }
-        let k = -0.5 / self.s.landmark_sd_m.max(1e-3).powi(2);
+        let k = -0.5 / sd_m.max(1e-3).powi(2);
         let c = confidence.clamp(0.0, 1.0);
         let mut lik = Vec::with_capacity(self.particles.len());
         let mut best = 0.0f64;

@@ -81,8 +81,8 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
         .map(|p| {
             let rec = crate::common::read(p, a.format.0)?;
             waypoints_of(&rec)?;
-            let map = a.opts.map(&rec, &maps)?;
-            let run = pipeline::track(&rec, &job, map.clone())?;
+            let (map, building) = a.opts.place(&rec, &maps)?;
+            let run = pipeline::track_in(&rec, &job, map.clone(), building)?;
             for w in &run.warnings {
                 eprintln!("warning: {w}");
             }

@@ -44,8 +44,8 @@ fn go(a: Args) -> pdr::Result<()> {
     // Particle snapshots for the report's slider.
     job.snapshot = 150;
     let rec = crate::common::read(&a.path, a.format.0)?;
-    let map = a.opts.map(&rec, &MapCache::default())?;
-    let run = pipeline::track(&rec, &job, map.clone())?;
+    let (map, building) = a.opts.place(&rec, &MapCache::default())?;
+    let run = pipeline::track_in(&rec, &job, map.clone(), building)?;
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }

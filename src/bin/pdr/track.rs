@@ -42,7 +42,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
     let rec = crate::common::read(&a.path, a.format.0)?;
-    let map = a.opts.map(&rec, &MapCache::default())?;
+    let (map, building) = a.opts.place(&rec, &MapCache::default())?;
     // Long filter runs (many particles) show how far they are, on a terminal.
     let bar = crate::batch::work_bar(
         job.options.settings.filter.particles,
@@ -56,7 +56,16 @@ fn go(a: Args) -> pdr::Result<()> {
             pb.set_position(k as u64);
         })));
     }
-    let run = pipeline::track(&rec, &job, map.clone())?;
+    let run = pipeline::track_in(&rec, &job, map.clone(), building.clone())?;
+    // Through a building the plan is that of the floor the walk ends on.
+    let map = match (&building, run.filter.as_ref().and_then(|f| f.track.last())) {
+        (Some(b), Some(p)) => p
+            .floor
+            .and_then(|f| b.floor(f))
+            .map(|f| f.map.clone())
+            .or(map),
+        _ => map,
+    };
     if let Some(pb) = bar {
         pb.finish_and_clear();
     }

@@ -9,6 +9,12 @@ use pdr::events::EventSource;
 use pdr::pipeline::{HeadingSource, MapCache, Options, TrackJob};
 use pdr::steps::heading::HeadingMethod;
 
+/// Where a walk is tracked: the floor plan, and the building it belongs to.
+type Place = (
+    Option<Arc<pdr::map::FloorMap>>,
+    Option<Arc<pdr::map::Building>>,
+);
+
 #[derive(clap::Args, Clone)]
 pub struct TrackOpts {
     /// Start: `first-waypoint` (the recording's first ground-truth position, nothing else
@@ -165,16 +171,18 @@ impl TrackOpts {
         })
     }
 
-    /// The recording's map (`None` with --no-map), loaded once per path in `cache`; a
-    /// floor mismatch is left to the run's warnings.
-    pub fn map(
-        &self,
-        rec: &pdr::Recording,
-        cache: &MapCache,
-    ) -> pdr::Result<Option<Arc<pdr::map::FloorMap>>> {
-        self.map
-            .as_ref()
-            .map(|spec| cache.get(rec, spec))
-            .transpose()
+    /// The recording's floor plan (`None` with --no-map), loaded once per path in `cache`
+    /// (a floor mismatch is left to the run's warnings), and, when --map names a building
+    /// (or `auto` finds a recording's building.toml), the building; the plan is then its
+    /// lowest floor's (the pipeline starts on the start floor's).
+    pub fn place(&self, rec: &pdr::Recording, cache: &MapCache) -> pdr::Result<Place> {
+        let Some(spec) = self.map.as_ref() else {
+            return Ok((None, None));
+        };
+        if let Some(b) = cache.building(rec, spec)? {
+            let first = b.floors.first().map(|f| f.map.clone());
+            return Ok((first, Some(b)));
+        }
+        Ok((Some(cache.get(rec, spec)?), None))
     }
 }
