@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --floors 3 -o tower            # stairs and a lift between three floors\n  pdr simulate --map walk/map.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk --map walk/map.toml --events walk/truth_events.csv\n\n\
+    after_help = "Examples:\n  pdr simulate -o walk                  # 5 minutes through the bundled 10-room office\n  pdr simulate --minutes 2 --seed 7 -o walk7\n  pdr simulate --building -o tower             # stairs and a lift between three floors\n  pdr track tower --map auto                   # through tower/building.toml\n  pdr simulate --map walk/map.toml --route '2,10;30,10;30,4' -o along\n  pdr track walk --map walk/map.toml --events walk/truth_events.csv\n\n\
 OUT is a folder: phone.csv and watch.csv (pdr's CSV, one device each; the watch's clock is \
 offset, see sim.toml), truth_positions.csv (t,x,y,heading per step), truth_steps.csv, \
 truth_events.csv (t,type: door, still), sim.toml (the settings), and the map as map.toml + \
@@ -33,6 +33,10 @@ pub struct Args {
     /// gains a floor column [default: 1].
     #[arg(long, value_name = "N")]
     pub floors: Option<usize>,
+    /// The bundled multi-floor building: three floors of the office (as `--floors 3`),
+    /// written as building.toml beside the walk.
+    #[arg(long, conflicts_with = "floors")]
+    pub building: bool,
     /// A TOML file with simulator settings (cadence, step length, pauses, clock offset, ...;
     /// see the docs). Options given on the command line win over the file.
     #[arg(long, value_name = "FILE")]
@@ -77,6 +81,9 @@ fn go(a: Args) -> pdr::Result<()> {
     }
     if let Some(f) = a.floors {
         s.floors = f;
+    }
+    if a.building {
+        s.floors = 3;
     }
     s.check()?;
     let sim = pdr::sim::simulate(&map, route.as_deref(), &s)?;
