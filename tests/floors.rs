@@ -326,3 +326,45 @@ fn the_particle_filter_walks_through_a_building() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("floor 7"), "{}", r.stderr);
 }
+
+/// Bad floor input: a simulated folder whose true floor is not a whole number, a storey out
+/// of range and a broken building spec are errors that say where, not panics.
+#[test]
+fn bad_floor_input_is_an_error_that_says_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk = walk_with_height(dir.path(), |_| 0.0);
+    std::fs::write(
+        walk.join("truth_positions.csv"),
+        "t,x,y,heading,floor\n1.0,2.0,3.0,0.0,0\n2.0,2.5,3.0,0.0,1.5\n",
+    )
+    .unwrap();
+    let r = pdr(&["info", walk.to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("truth_positions.csv:3:") && r.stderr.contains("whole floor"),
+        "{}",
+        r.stderr
+    );
+    let r = pdr(&[
+        "track",
+        walk.to_str().unwrap(),
+        "--no-map",
+        "--storey",
+        "0.2",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("events.storey_m"), "{}", r.stderr);
+    let b = dir.path().join("b.toml");
+    std::fs::write(
+        &b,
+        "[[floors]]\nindex = 0\nmap = \"nowhere.toml\"\nlevel = 3\n",
+    )
+    .unwrap();
+    let r = pdr(&["map", b.to_str().unwrap()]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("b.toml") && r.stderr.contains("level"),
+        "{}",
+        r.stderr
+    );
+}
