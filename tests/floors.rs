@@ -48,6 +48,24 @@ fn walk_with_height(dir: &std::path::Path, height: impl Fn(f64) -> f64) -> std::
     out
 }
 
+/// `pdr simulate --floors 3` for 3 minutes (seed 2) into `dir/tower`, and its run.
+fn tower(dir: &std::path::Path) -> (std::path::PathBuf, common::Run) {
+    let out = dir.join("tower");
+    let r = pdr(&[
+        "simulate",
+        "--floors",
+        "3",
+        "--minutes",
+        "3",
+        "--seed",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    (out, r)
+}
+
 #[test]
 fn stairs_up_and_a_lift_down_make_floor_changes_on_every_pose() {
     let dir = tempfile::tempdir().unwrap();
@@ -192,19 +210,7 @@ fn the_streaming_tracker_follows_the_floors() {
 #[test]
 fn a_simulated_walk_between_floors_is_tracked_floor_by_floor() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("tower");
-    let r = pdr(&[
-        "simulate",
-        "--floors",
-        "3",
-        "--minutes",
-        "3",
-        "--seed",
-        "2",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (out, r) = tower(dir.path());
     assert!(
         r.stderr.contains("floor changes over 3 floors"),
         "{}",
@@ -250,19 +256,7 @@ fn a_simulated_walk_between_floors_is_tracked_floor_by_floor() {
 #[test]
 fn the_particle_filter_walks_through_a_building() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("tower");
-    let r = pdr(&[
-        "simulate",
-        "--floors",
-        "3",
-        "--minutes",
-        "3",
-        "--seed",
-        "2",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (out, _) = tower(dir.path());
     let spec = out.join("building.toml");
     let svg = dir.path().join("b.svg");
     let r = pdr(&[

@@ -118,6 +118,13 @@ impl FloorTracker {
         if hi - lo > self.level_range_m || d.abs() < self.change_storeys * self.storey_m {
             return None;
         }
+        Some(self.commit(here, d, first))
+    }
+
+    /// A change of `d` metres onto the level at `here` that began at `t_level`: the floors
+    /// (at least one), the new anchor, the times (less the moving mean's lag of half its
+    /// window).
+    fn commit(&mut self, here: f64, d: f64, t_level: f64) -> FloorChange {
         let floors = (d / self.storey_m).round() as i32;
         let n = if floors == 0 {
             d.signum() as i32
@@ -127,13 +134,13 @@ impl FloorTracker {
         self.floor += n;
         self.anchor = Some(here);
         let lag = 0.5 * self.smooth_s;
-        Some(FloorChange {
-            t_start: self.t_near.min(first) - lag,
-            t_end: first - lag,
+        FloorChange {
+            t_start: self.t_near.min(t_level) - lag,
+            t_end: t_level - lag,
             floors: n,
             height_m: d,
             via: None,
-        })
+        }
     }
 
     /// One pressure sample (hPa, any unit as long as it is the same throughout).
@@ -181,24 +188,8 @@ impl FloorTracker {
         }
         let d = here - anchor;
         if d.abs() >= self.change_storeys * self.storey_m {
-            let floors = (d / self.storey_m).round() as i32;
-            let n = if floors == 0 {
-                d.signum() as i32
-            } else {
-                floors
-            };
-            self.floor += n;
-            self.anchor = Some(here);
-            // The moving mean lags the pressure by half its window.
-            let lag = 0.5 * self.smooth_s;
-            let t_end = self.window.front().map_or(t, |w| w.0);
-            let change = FloorChange {
-                t_start: self.t_near.min(t_end) - lag,
-                t_end: t_end - lag,
-                floors: n,
-                height_m: d,
-                via: None,
-            };
+            let t_level = self.window.front().map_or(t, |w| w.0);
+            let change = self.commit(here, d, t_level);
             self.t_near = t;
             return Some(change);
         }
