@@ -486,10 +486,7 @@ pub fn track_in(
         // The building's heights say which floor a climb reaches.
         let mut cur = ft.start;
         for c in &mut ft.changes {
-            let to = b
-                .floor_at_height(cur, c.height_m)
-                .filter(|&f| f != cur)
-                .unwrap_or(cur + c.floors);
+            let to = b.destination(cur, c.height_m, c.floors);
             c.floors = to - cur;
             cur = to;
         }

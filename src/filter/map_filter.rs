@@ -152,10 +152,7 @@ impl MapFilter {
             return;
         };
         let from = self.floor;
-        let to = b
-            .floor_at_height(from, c.height_m)
-            .filter(|&f| f != from)
-            .unwrap_or(from + c.floors);
+        let to = b.destination(from, c.height_m, c.floors);
         let Some(target) = b.floor(to) else {
             self.floor_notes.push(format!(
                 "{:.1} s: the barometer says floor {to}, which the building does not have; the cloud stays on floor {from}",

@@ -129,6 +129,14 @@ impl Building {
             .map(|f| f.index)
     }
 
+    /// Where a climb of `dz` metres from floor `from` ends: the floor nearest in height,
+    /// or, when that is `from` itself, `from + floors` (the barometer's storey count).
+    pub fn destination(&self, from: i32, dz: f64, floors: i32) -> i32 {
+        self.floor_at_height(from, dz)
+            .filter(|&f| f != from)
+            .unwrap_or(from + floors)
+    }
+
     /// The connectors between floors `a` and `b` that a climb `via` could use.
     pub fn connectors_between(&self, a: i32, b: i32, via: Option<&str>) -> Vec<&Connector> {
         self.connectors
