@@ -35,6 +35,7 @@ fn main() -> Result<(), pdr::Error> {
         setup.map = Some(MapSetup {
             map: Arc::new(pdr::map::load(f)?),
             extra_landmarks: Vec::new(),
+            building: None,
         });
     }
     let mut tracker = Tracker::new(setup)?;

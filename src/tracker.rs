@@ -76,9 +76,14 @@ pub enum Update {
 /// `options.settings.filter`).
 #[derive(Clone)]
 pub struct MapSetup {
+    /// The plan (with a building: the start floor's).
     pub map: Arc<FloorMap>,
     /// Landmarks besides the map's own.
     pub extra_landmarks: Vec<Landmark>,
+    /// A building: each particle walks on its floor's plan and the barometer's floor
+    /// changes ([`Tracker::push_pressure`]) move the particles through its connectors
+    /// ([`MapFilter::with_building`]); the walk starts on `start_floor` (else 0).
+    pub building: Option<Arc<crate::map::Building>>,
 }
 
 /// Everything a [`Tracker`] is built from.
@@ -150,6 +155,8 @@ pub struct Tracker {
     /// The barometer's floor track (from the first pressure sample), and the floor now.
     floors: Option<crate::events::FloorTracker>,
     floor: Option<i32>,
+    /// The times of the last minute's steps (a climb with steps is stairs, without a lift).
+    recent_steps: VecDeque<f64>,
 }
 
 impl Tracker {
@@ -207,6 +214,7 @@ impl Tracker {
             scratch: Vec::new(),
             floors: None,
             floor: setup.start_floor,
+            recent_steps: VecDeque::new(),
             setup,
         })
     }
@@ -223,8 +231,12 @@ impl Tracker {
             .get_or_insert_with(|| crate::events::FloorTracker::new(events));
         let floor = self.floor.get_or_insert(0);
         match f.push(t, hpa) {
-            Some(c) => {
+            Some(mut c) => {
+                crate::events::floors::classify(&mut c, self.recent_steps.make_contiguous());
                 *floor += c.floors;
+                if let Some(f) = &mut self.filter {
+                    f.push_floor_change(c);
+                }
                 vec![Update::FloorChange(c)]
             }
             None => Vec::new(),
@@ -336,7 +348,9 @@ impl Tracker {
             out.extend(f.finish().into_iter().map(Update::Smoothed));
         }
         self.stamp(&mut out);
-        if let Some(c) = self.floors.as_mut().and_then(|f| f.finish()) {
+        if let Some(mut c) = self.floors.as_mut().and_then(|f| f.finish()) {
+            // After the last step: the poses are out, only the change is told.
+            crate::events::floors::classify(&mut c, self.recent_steps.make_contiguous());
             *self.floor.get_or_insert(0) += c.floors;
             out.push(Update::FloorChange(c));
         }
@@ -443,6 +457,10 @@ impl Tracker {
     /// A step with everything known.
     fn on_step(&mut self, s: Step, out: &mut Vec<Update>) {
         out.push(Update::Step(s));
+        while self.recent_steps.front().is_some_and(|&t| t < s.t - 60.0) {
+            self.recent_steps.pop_front();
+        }
+        self.recent_steps.push_back(s.t);
         if !self.started {
             match s.heading {
                 Some(h) => {
@@ -498,8 +516,12 @@ impl Tracker {
                 m.map.clone(),
                 landmarks,
             ) {
-                Ok((mut f, first)) => {
+                Ok((mut f, mut first)) => {
                     f = f.with_snapshots(self.setup.snapshot);
+                    if let Some(b) = &m.building {
+                        f = f.with_building(b.clone(), self.floor.unwrap_or(0), &[]);
+                        first.floor = f.floor();
+                    }
                     for e in self.events.drain(..) {
                         f.push_event(e);
                     }

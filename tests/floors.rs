@@ -321,6 +321,80 @@ fn the_particle_filter_walks_through_a_building() {
     assert!(r.stderr.contains("floor 7"), "{}", r.stderr);
 }
 
+/// The streaming tracker through the simulator's building: the particles follow the
+/// barometer's floor changes through the connectors as in the batch run, and its filtered
+/// poses carry the particles' most probable floor.
+#[test]
+fn the_streaming_tracker_walks_through_a_building() {
+    use pdr::SensorKind::{Accelerometer, Gyroscope, Magnetometer, Pressure};
+    use pdr::tracker::{MapSetup, Tracker, Update};
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _) = tower(dir.path());
+    let rec = pdr::io::read(&out, None).unwrap();
+    let building =
+        std::sync::Arc::new(pdr::map::load_building(&out.join("building.toml")).unwrap());
+    let truth = rec.truth.waypoints.clone().unwrap();
+    let start_floor = truth[0].floor.unwrap();
+    let mut setup = pdr::pipeline::setup_for(&rec, &Default::default());
+    setup.start = Some(pdr::filter::StartSpec::FirstWaypoint.resolve(&rec).unwrap());
+    setup.start_floor = Some(start_floor);
+    setup.map = Some(MapSetup {
+        map: building.floor(start_floor).unwrap().map.clone(),
+        extra_landmarks: Vec::new(),
+        building: Some(building.clone()),
+    });
+    let mut tr = Tracker::new(setup).unwrap();
+    let mut samples: Vec<(f64, usize, Vec<f64>)> = Vec::new();
+    for (k, kind) in [Gyroscope, Accelerometer, Magnetometer, Pressure]
+        .into_iter()
+        .enumerate()
+    {
+        for (t, v) in rec.stream(kind).unwrap().rows() {
+            samples.push((t, k, v.to_vec()));
+        }
+    }
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut ups = Vec::new();
+    for (t, k, v) in samples {
+        ups.extend(match k {
+            0 => tr.push_gyro(t, [v[0], v[1], v[2]]),
+            1 => tr.push_accel(t, [v[0], v[1], v[2]]),
+            2 => tr.push_mag(t, [v[0], v[1], v[2]]),
+            _ => tr.push_pressure(t, v[0]),
+        });
+    }
+    ups.extend(tr.finish().unwrap());
+    let changes = ups
+        .iter()
+        .filter(|u| matches!(u, Update::FloorChange(c) if c.via.is_some()))
+        .count();
+    assert!(changes >= 2, "{changes} classified floor changes");
+    let poses: Vec<pdr::Pose> = ups
+        .iter()
+        .filter_map(|u| match u {
+            Update::Filtered(p) => Some(*p),
+            _ => None,
+        })
+        .collect();
+    // At each waypoint, the last filtered pose before it: on the true floor nearly always
+    // (the change is known 8 s after the climb), and near the truth.
+    let (mut hits, mut n, mut errs) = (0, 0, Vec::new());
+    for w in &truth {
+        let Some(p) = poses.iter().rev().find(|p| p.t <= w.t) else {
+            continue;
+        };
+        n += 1;
+        hits += (p.floor == w.floor) as usize;
+        errs.push((p.x - w.x).hypot(p.y - w.y));
+    }
+    errs.sort_by(f64::total_cmp);
+    let p75 = errs[errs.len() * 3 / 4];
+    let rate = hits as f64 / n as f64;
+    // Measured (seed 2, 3 minutes): hit rate 0.86 (the lag), p75 2.7 m.
+    assert!(rate >= 0.75, "floor hit rate {rate} over {n}");
+    assert!(p75 < 6.0, "p75 {p75} m");
+}
+
 /// Bad floor input: a simulated folder whose true floor is not a whole number, a storey out
 /// of range and a broken building spec are errors that say where, not panics.
 #[test]

@@ -149,6 +149,7 @@ fn check(trace: &Path, floor: &Path) {
     setup.map = Some(MapSetup {
         map: map.clone(),
         extra_landmarks: Vec::new(),
+        building: None,
     });
     let mut tr = Tracker::new(setup).unwrap();
     let updates = push_scrambled(&rec, &o, &mut tr);

@@ -246,7 +246,10 @@ class Tracker:
     time ``t0`` (default: the first sample's time). ``six_axis=True``: no magnetometer
     will be pushed; the heading is relative to the start (with a map the filter learns the
     offset from the walls) and nothing waits for magnetometer samples. ``start_floor``:
-    every pose carries a floor (with pressure samples and no start floor, from 0)."""
+    every pose carries a floor (with pressure samples and no start floor, from 0).
+    ``building``: a building spec (TOML path): the particles walk on their floors' plans
+    and change floor at its connectors when ``push_pressure`` shows a climb; ``map``
+    defaults to the start floor's plan."""
 
     def __init__(
         self,
@@ -262,6 +265,7 @@ class Tracker:
         snapshot: int = 0,
         six_axis: bool = False,
         start_floor: Optional[int] = None,
+        building: Optional[PathLike] = None,
     ):
         pre, over = native(settings)
         if map is not None and not isinstance(map, Map):
@@ -276,6 +280,7 @@ class Tracker:
             snapshot=snapshot,
             six_axis=bool(six_axis),
             start_floor=None if start_floor is None else int(start_floor),
+            building=None if building is None else os.fspath(building),
         )
         self._pre, self._over = pre, over
         self._t: Optional[_pdr.Tracker] = None

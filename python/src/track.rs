@@ -285,9 +285,10 @@ impl Tracker {
 #[pymethods]
 impl Tracker {
     /// `start`: None (0,0 at `t0`), "x,y", "x,y,heading_deg" or "anywhere"; `t0` the start
-    /// time on the sensors' clock.
+    /// time on the sensors' clock; `building`: a building spec's path (the map, when not
+    /// given, is the start floor's plan).
     #[new]
-    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0, six_axis=false, start_floor=None))]
+    #[pyo3(signature = (preset, overrides, map=None, start=None, t0=0.0, height_m=None, person=None, carrying_mode=None, attitude_updates=false, snapshot=0, six_axis=false, start_floor=None, building=None))]
     fn new(
         preset: &str,
         overrides: &str,
@@ -301,8 +302,29 @@ impl Tracker {
         snapshot: usize,
         six_axis: bool,
         start_floor: Option<i32>,
+        building: Option<std::path::PathBuf>,
     ) -> PyResult<Self> {
         let settings = resolve(preset, overrides, false).or_py()?;
+        let building = match building {
+            Some(p) => Some(std::sync::Arc::new(pdr::map::load_building(&p).or_py()?)),
+            None => None,
+        };
+        let start_map = match (&building, map) {
+            (_, Some(m)) => Some(m.get().map.clone()),
+            (Some(b), None) => {
+                let f = start_floor.unwrap_or(0);
+                match b.floor(f) {
+                    Some(fl) => Some(fl.map.clone()),
+                    None => {
+                        return Err(crate::errors::to_py(pdr::Error::Settings(format!(
+                            "the building {} has no floor {f} to start on",
+                            b.source.display()
+                        ))));
+                    }
+                }
+            }
+            (None, None) => None,
+        };
         if !t0.is_finite() {
             return Err(bad_array(format!(
                 "t0 is {t0}, not a finite number of seconds"
@@ -329,15 +351,14 @@ impl Tracker {
                 Some(pdr::filter::ResolvedStart { filter, point, t0 })
             }
         };
-        if let (Some(m), Some(s)) = (map, &start)
+        if let (Some(m), Some(s)) = (&start_map, &start)
             && let StartSpec::Point(p) | StartSpec::Pose(p, _) = match s.filter {
                 pdr::filter::Start::Point(p) => StartSpec::Point(p),
                 pdr::filter::Start::Pose(p, h) => StartSpec::Pose(p, h),
                 pdr::filter::Start::Anywhere => StartSpec::Anywhere,
             }
         {
-            pdr::filter::check_start(p, settings.filter.start_radius_m, &m.get().map.grid)
-                .or_py()?;
+            pdr::filter::check_start(p, settings.filter.start_radius_m, &m.grid).or_py()?;
         }
         let start = start.or(Some(pdr::filter::ResolvedStart {
             filter: pdr::filter::Start::Point([0.0, 0.0]),
@@ -354,9 +375,10 @@ impl Tracker {
             person,
             carrying_mode,
             start,
-            map: map.map(|m| MapSetup {
-                map: m.get().map.clone(),
+            map: start_map.map(|m| MapSetup {
+                map: m,
                 extra_landmarks: Vec::new(),
+                building,
             }),
             attitude_updates,
             snapshot,

@@ -172,3 +172,35 @@ def test_streaming_tracker_floor_changes_from_pressure():
     with pytest.raises(pdr.InvalidArray):
         tr2 = pdr.Tracker()
         tr2.push_pressure(1.0, float("nan"))
+
+
+def test_streaming_tracker_through_a_building(cli, tmp_path):
+    # The simulator's three-floor office: the particles follow the barometer's floor
+    # changes through the stairs and the lift, and the filtered poses carry the floor.
+    folder = tmp_path / "tower"
+    cli("simulate", "--building", "--minutes", "3", "--seed", "2", "-o", folder)
+    rec = pdr.read(folder)
+    wp, floors = rec.truth.waypoints, rec.truth.waypoint_floors
+    start = int(floors[0])
+    tr = pdr.Tracker(
+        start=(wp[0, 1], wp[0, 2]), t0=wp[0, 0], start_floor=start, building=folder / "building.toml"
+    )
+    items = []
+    for order, kind in enumerate(("gyroscope", "accelerometer", "magnetometer", "pressure")):
+        s = rec.streams[kind]
+        items += [(t, order, v) for t, v in zip(s.t, s.values)]
+    items.sort(key=lambda x: (x[0], x[1]))
+    push = (tr.push_gyro, tr.push_accel, tr.push_mag, lambda t, v: tr.push_pressure(t, v[0]))
+    ups = []
+    for t, order, v in items:
+        ups += push[order](t, v)
+    ups += tr.finish()
+    changes = [u for u in ups if isinstance(u, pdr.FloorChangeUpdate)]
+    assert len(changes) >= 2 and all(c.via in ("stairs", "lift") for c in changes)
+    filtered = [u for u in ups if isinstance(u, pdr.PoseUpdate) and u.kind == "filtered"]
+    ft = np.array([u.t for u in filtered])
+    hits = [filtered[i].floor == int(f) for (t, _, _), f in zip(wp, floors) if (i := np.searchsorted(ft, t, "right") - 1) >= 0]
+    # Measured: 0.86 of the waypoints (a change is known 8 s after its climb).
+    assert np.mean(hits) >= 0.75, np.mean(hits)
+    with pytest.raises(pdr.SettingsError, match="floor 9"):
+        pdr.Tracker(building=folder / "building.toml", start_floor=9)

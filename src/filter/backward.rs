@@ -38,11 +38,13 @@ pub(crate) enum Link {
     /// The first cloud (or one no model ties to the one before: a re-seed).
     None,
     /// One step of the motion model: the measured length and heading; `walls` false when
-    /// the whole cloud was let through a wall at this step.
+    /// the whole cloud was let through a wall at this step; `climb` true when the cloud
+    /// changed floor after it (a path may then change plan: no wall check across plans).
     Step {
         length: f64,
         heading: f64,
         walls: bool,
+        climb: bool,
     },
 }
 
@@ -54,6 +56,7 @@ struct Snap {
     sin_off: f32,
     cos_off: f32,
     scale: f32,
+    level: u16,
 }
 
 struct Level {
@@ -128,6 +131,7 @@ impl History {
                 sin_off: p.sin_off as f32,
                 cos_off: p.cos_off as f32,
                 scale: p.scale as f32,
+                level: p.level,
             })
             .collect();
         Level {
@@ -145,7 +149,7 @@ impl History {
         particles: &[Particle],
         parents: &[u32],
         link: Link,
-        grid: &Grid,
+        plans: &[&Grid],
     ) -> Option<(usize, Estimate)> {
         self.levels.push_back(Self::level(particles, parents, link));
         let lag = self.lag?;
@@ -156,7 +160,7 @@ impl History {
         let m = n - lag;
         let lo = m - self.first;
         let mut out = None;
-        self.simulate(lo, grid, |d, e| {
+        self.simulate(lo, plans, |d, e| {
             if d == lo {
                 out = Some(e);
             }
@@ -188,14 +192,21 @@ impl History {
         *self.levels.back_mut().expect("checked") = Self::level(particles, &composed, link);
     }
 
+    /// The cloud recorded last changed floor after its step ([`Link::Step::climb`]).
+    pub fn mark_climb(&mut self) {
+        if let Some(Link::Step { climb, .. }) = self.levels.back_mut().map(|l| &mut l.link) {
+            *climb = true;
+        }
+    }
+
     /// Every step not emitted yet (the start, level 0, is not a step), oldest first.
-    pub fn finish(&mut self, grid: &Grid) -> Vec<(usize, Estimate)> {
+    pub fn finish(&mut self, plans: &[&Grid]) -> Vec<(usize, Estimate)> {
         if self.levels.is_empty() {
             return Vec::new();
         }
         let first = self.first;
         let mut out = Vec::with_capacity(self.levels.len());
-        self.simulate(0, grid, |d, e| {
+        self.simulate(0, plans, |d, e| {
             if first + d >= 1 {
                 out.push((first + d - 1, e));
             }
@@ -208,7 +219,7 @@ impl History {
 
     /// Runs the paths from the last level down to level `lo` (deque index), calling
     /// `emit(index, estimate)` at each, last level first.
-    fn simulate(&mut self, lo: usize, grid: &Grid, mut emit: impl FnMut(usize, Estimate)) {
+    fn simulate(&mut self, lo: usize, plans: &[&Grid], mut emit: impl FnMut(usize, Estimate)) {
         let top = self.levels.len() - 1;
         let m = self.p.paths.max(1);
         // Systematic draw of the paths' last states by the final weights.
@@ -224,7 +235,7 @@ impl History {
             paths.push(i as u32);
         }
         emit(top, mean_of(&self.levels[top].snaps, &paths));
-        let walls = grid.collider();
+        let walls: Vec<_> = plans.iter().map(|g| g.collider()).collect();
         let q = self.p;
         for d in (lo..top).rev() {
             let (upper, lower) = (&self.levels[d + 1], &self.levels[d]);
@@ -237,6 +248,7 @@ impl History {
                         length,
                         heading,
                         walls: check,
+                        climb,
                     } => {
                         let s = upper.snaps[i];
                         let (sh, ch) = heading.sin_cos();
@@ -255,8 +267,13 @@ impl History {
                             let accept = fc >= fj || self.rng.random::<f64>().ln() < fc - fj;
                             if accept {
                                 let from = lower.snaps[c];
+                                // A path keeps its floor but where the cloud climbed.
+                                if from.level != s.level && !climb {
+                                    continue;
+                                }
                                 if check
-                                    && walls.blocked(
+                                    && from.level == s.level
+                                    && walls[s.level as usize].blocked(
                                         from.x as f64,
                                         from.y as f64,
                                         s.x as f64,
@@ -310,6 +327,24 @@ fn log_density(s: &Snap, q: &Snap, length: f64, (sh, ch): (f64, f64), p: &Backwa
 
 /// The mean and spread of the paths' positions at one level.
 fn mean_of(snaps: &[Snap], paths: &[u32]) -> Estimate {
+    // Paths on several floors: those on the floor most of them are on.
+    let first = paths.first().map_or(0, |&i| snaps[i as usize].level);
+    if paths.iter().any(|&i| snaps[i as usize].level != first) {
+        let mut levels: Vec<u16> = paths.iter().map(|&i| snaps[i as usize].level).collect();
+        levels.sort_unstable();
+        let mut best = (0, first);
+        for chunk in levels.chunk_by(|a, b| a == b) {
+            if chunk.len() > best.0 {
+                best = (chunk.len(), chunk[0]);
+            }
+        }
+        let on: Vec<u32> = paths
+            .iter()
+            .copied()
+            .filter(|&i| snaps[i as usize].level == best.1)
+            .collect();
+        return mean_of(snaps, &on);
+    }
     let n = paths.len().max(1) as f64;
     let (mut x, mut y) = (0.0, 0.0);
     for &i in paths {

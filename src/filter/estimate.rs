@@ -143,6 +143,7 @@ mod tests {
             sin_off: 0.0,
             scale: 1.0,
             w: 0.25,
+            level: 0,
         }
     }
 

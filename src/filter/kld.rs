@@ -17,7 +17,9 @@ pub(crate) fn kld_count(particles: &[Particle], s: &PfSettings, bins: &mut Vec<u
             (p.y * bm).floor() as i64 & 0x1f_ffff,
             (p.offset * bo).floor() as i64 & 0x1f_ffff,
         );
-        ((i << 42) | (j << 21) | k) as u64
+        // Another floor is another bin (level 0 adds nothing).
+        (((i << 42) | (j << 21) | k) as u64)
+            .wrapping_add((p.level as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))
     }));
     bins.sort_unstable();
     bins.dedup();

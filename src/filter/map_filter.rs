@@ -14,7 +14,7 @@ use crate::map::{Building, FloorMap, Landmark};
 use crate::pose::Pose;
 use crate::steps::Step;
 
-use super::particle::{Estimate, ParticleFilter, PfSettings, Start};
+use super::particle::{Climb, Estimate, ParticleFilter, PfSettings, Start};
 use super::smoother::Smoothing;
 
 /// What the filter said besides its poses, at any time (final after
@@ -45,7 +45,10 @@ pub struct FilterSummary {
 /// The particle filter over a walk, step by step.
 pub struct MapFilter {
     f: ParticleFilter,
-    map: Arc<FloorMap>,
+    /// The plans the particles walk on (one per floor of the building, or the one map),
+    /// and the floor index of each.
+    plans: Vec<Arc<FloorMap>>,
+    floors: Vec<i32>,
     landmarks: Vec<Landmark>,
     events: VecDeque<Event>,
     smoothing: Smoothing,
@@ -61,10 +64,9 @@ pub struct MapFilter {
     snapshot: usize,
     wall_pass_times: Vec<f64>,
     reseed_times: Vec<f64>,
-    /// With a building: it, the floor the cloud is on, the barometer's changes not yet due,
-    /// and what happened at those applied.
+    /// With a building: it, the barometer's changes not yet due, and what happened at
+    /// those applied.
     building: Option<Arc<Building>>,
-    floor: i32,
     floor_changes: VecDeque<FloorChange>,
     floor_notes: Vec<String>,
 }
@@ -100,7 +102,8 @@ impl MapFilter {
         Ok((
             MapFilter {
                 f,
-                map,
+                plans: vec![map],
+                floors: vec![0],
                 landmarks,
                 events: VecDeque::new(),
                 smoothing,
@@ -116,7 +119,6 @@ impl MapFilter {
                 wall_pass_times: Vec::new(),
                 reseed_times: Vec::new(),
                 building: None,
-                floor: 0,
                 floor_changes: VecDeque::new(),
                 floor_notes: Vec::new(),
             },
@@ -124,63 +126,110 @@ impl MapFilter {
         ))
     }
 
-    /// Tracking through a building: the cloud starts on floor `start` (the filter's map
-    /// must be that floor's), and each of the barometer's `changes` (in time order) takes it
-    /// to another floor at the change's middle: the particles are first reweighted by a
-    /// Gaussian (sd: the connector's radius) around the connectors between the two floors
-    /// that the climb could use (stairs or escalators for stairs, lifts for a lift), then
-    /// walk on the new floor's plan. The poses carry the floor.
+    /// Tracking through a building: the particles start on floor `start` (the filter's map
+    /// must be that floor's) and each walks on its own floor's plan. Each of the
+    /// barometer's `changes` (in time order; more with [`MapFilter::push_floor_change`])
+    /// is a climb at the change's middle: a particle changes floor only near a connector
+    /// between its floor and the one the climb leads to that the climb could use (stairs or
+    /// escalators for stairs, lifts for a lift; sd: the connector's radius), see
+    /// [`ParticleFilter::climb`]. The estimate is on the most probable floor, and the
+    /// poses carry it.
     pub fn with_building(
         mut self,
         building: Arc<Building>,
         start: i32,
         changes: &[FloorChange],
     ) -> Self {
-        self.floor = start;
+        let map = self.plans[0].clone();
+        self.plans = building.floors.iter().map(|f| f.map.clone()).collect();
+        self.floors = building.floors.iter().map(|f| f.index).collect();
+        match self.floors.iter().position(|&f| f == start) {
+            Some(l) => {
+                // The start floor walks on the map the filter was started on.
+                self.plans[l] = map;
+                self.f.set_level(l as u16);
+            }
+            None => {
+                self.plans.push(map);
+                self.floors.push(start);
+                self.f.set_level((self.plans.len() - 1) as u16);
+            }
+        }
         self.floor_changes = changes.iter().copied().collect();
         self.building = Some(building);
         self
     }
 
-    /// The floor the cloud is on (with a building).
-    pub fn floor(&self) -> Option<i32> {
-        self.building.as_ref().map(|_| self.floor)
+    /// A floor change from the barometer, after those given so far (streaming): it moves
+    /// the particles before the next step.
+    pub fn push_floor_change(&mut self, c: FloorChange) {
+        self.floor_changes.push_back(c);
     }
 
-    fn change_floor(&mut self, c: &FloorChange) {
+    /// The most probable floor (with a building).
+    pub fn floor(&self) -> Option<i32> {
+        self.building
+            .as_ref()
+            .map(|_| self.floors[self.f.level() as usize])
+    }
+
+    /// A floor change at `now` (the step's time; later than the change in streaming).
+    fn change_floor(&mut self, c: &FloorChange, now: f64) {
         let Some(b) = self.building.clone() else {
             return;
         };
-        let from = self.floor;
-        let to = b.destination(from, c.height_m, c.floors);
-        let Some(target) = b.floor(to) else {
-            self.floor_notes.push(format!(
-                "{:.1} s: the barometer says floor {to}, which the building does not have; the cloud stays on floor {from}",
-                c.t()
-            ));
-            return;
-        };
-        let mut ways = b.connectors_between(from, to, c.via);
-        if ways.is_empty() {
-            ways = b.connectors_between(from, to, None);
-        }
-        let points: Vec<[f64; 2]> = ways.iter().map(|w| [w.x, w.y]).collect();
-        let sd = ways.iter().map(|w| w.radius_m).fold(1.0f64, f64::max);
-        let near = self.f.landmark_within(&points, sd, 0.95);
-        self.floor_notes.push(format!(
-            "{:.1} s: floor {from} → {to} ({}){}",
-            c.t(),
-            c.via.unwrap_or("?"),
-            if near {
-                ""
-            } else if points.is_empty() {
-                "; no connector joins them, the cloud moves as it is"
-            } else {
-                "; no particle near a connector, the cloud moves as it is"
+        let before = self.floor().unwrap_or(0);
+        let mut climbs = Vec::new();
+        let mut sd = 1.0f64;
+        let mut missing = Vec::new();
+        let mut levels: Vec<u16> = self.f.particles().iter().map(|p| p.level).collect();
+        levels.sort_unstable();
+        levels.dedup();
+        for from in levels {
+            let floor = self.floors[from as usize];
+            let to = b.destination(floor, c.height_m, c.floors);
+            let Some(to_level) = self.floors.iter().position(|&f| f == to) else {
+                missing.push(to);
+                continue;
+            };
+            let mut ways = b.connectors_between(floor, to, c.via);
+            if ways.is_empty() {
+                ways = b.connectors_between(floor, to, None);
             }
-        ));
-        self.map = target.map.clone();
-        self.floor = to;
+            sd = ways.iter().map(|w| w.radius_m).fold(sd, f64::max);
+            climbs.push(Climb {
+                from,
+                to: to_level as u16,
+                points: ways.iter().map(|w| [w.x, w.y]).collect(),
+            });
+        }
+        // A change known late (streaming: the new level is certain seconds after the
+        // climb) finds the walker further from the connector: the Gaussian widens by a
+        // walking speed of 1 m/s times the delay.
+        sd += (now - c.t_end).max(0.0);
+        let any_points = climbs.iter().any(|c| !c.points.is_empty());
+        // The floor tracker's changes are rarely false (a level held 8 s, 0.6 storeys
+        // away): 1 in 1000.
+        let near = self.f.climb(&climbs, sd, 0.95, 1e-3);
+        let after = self.floor().unwrap_or(0);
+        let mut note = format!(
+            "{:.1} s: floor {before} → {after} ({})",
+            c.t(),
+            c.via.unwrap_or("?")
+        );
+        if !missing.is_empty() {
+            note.push_str(&format!(
+                "; the barometer says floor {missing:?}, which the building does not have"
+            ));
+        }
+        if climbs.is_empty() {
+            note.push_str("; the cloud stays");
+        } else if !any_points {
+            note.push_str("; no connector joins them, the cloud moves as it is");
+        } else if !near {
+            note.push_str("; no particle near a connector, the cloud moves as it is");
+        }
+        self.floor_notes.push(note);
     }
 
     /// Keep up to `n` particles' positions per step (for reports, [`MapFilter::particles`]).
@@ -226,7 +275,7 @@ impl MapFilter {
                 break;
             }
             let c = self.floor_changes.pop_front().expect("front");
-            self.change_floor(&c);
+            self.change_floor(&c, s.t);
         }
         // Events that happened before this step's end reweight the cloud first.
         while let Some(e) = self.events.front() {
@@ -237,7 +286,12 @@ impl MapFilter {
             self.apply(&e);
         }
         let (passes, reseeds) = (self.f.wall_passes(), self.f.recoveries());
-        let e = self.f.step(l, self.heading, &self.map.grid);
+        let e = if self.plans.len() == 1 {
+            self.f.step(l, self.heading, &self.plans[0].grid)
+        } else {
+            let plans: Vec<&crate::map::Grid> = self.plans.iter().map(|m| &m.grid).collect();
+            self.f.step_on(l, self.heading, &plans)
+        };
         self.steps += 1;
         self.particle_steps += self.f.particles().len();
         let t = s.t.max(self.t0);
@@ -312,7 +366,8 @@ impl MapFilter {
         while let Some(e) = self.events.pop_front() {
             self.apply(&e);
         }
-        let ready = self.f.finish(&self.map.grid);
+        let plans: Vec<&crate::map::Grid> = self.plans.iter().map(|m| &m.grid).collect();
+        let ready = self.f.finish_on(&plans);
         self.smoothed_poses(ready)
     }
 

@@ -10,14 +10,15 @@ use super::estimate::Moments;
 use super::particle::{Particle, PfSettings};
 use crate::map::collision::Collider;
 
-/// Moves every particle by one step of `length` (m) and `heading` (azimuth, rad); returns
-/// the weighted sums of the new positions relative to `r` (killed particles count 0).
+/// Moves every particle by one step of `length` (m) and `heading` (azimuth, rad), against
+/// the walls of its own floor's plan (`walls[level]`); returns the weighted sums of the new
+/// positions relative to `r` (killed particles count 0).
 pub(crate) fn move_particles(
     particles: &mut [Particle],
     s: &PfSettings,
     rng: &mut SmallRng,
     (length, heading): (f64, f64),
-    walls: &Collider<'_>,
+    walls: &[Collider<'_>],
     (rx, ry): (f64, f64),
 ) -> Moments {
     let len_noise = Normal::new(0.0, s.length_sd.max(1e-9)).expect("sd > 0");
@@ -42,7 +43,7 @@ pub(crate) fn move_particles(
         let (nx, ny) = (p.x + l * sin_th, p.y + l * cos_th);
         // A killed particle keeps its weight negated, in case the whole cloud must be
         // let through (below); it counts as zero everywhere else.
-        if p.w > 0.0 && walls.blocked(p.x, p.y, nx, ny) {
+        if p.w > 0.0 && walls[p.level as usize].blocked(p.x, p.y, nx, ny) {
             p.w = -p.w;
         }
         p.x = nx;

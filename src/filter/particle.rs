@@ -156,6 +156,9 @@ pub struct Particle {
     /// Step-length scale.
     pub(crate) scale: f64,
     pub(crate) w: f64,
+    /// The floor plan it walks on: an index into the plans the filter is stepped with
+    /// (always 0 on one floor).
+    pub(crate) level: u16,
 }
 
 pub struct ParticleFilter {
@@ -182,6 +185,21 @@ pub struct ParticleFilter {
     /// Scratch for KLD-sampling's bin keys and resampling's pointers.
     bins: Vec<u64>,
     pointers: Vec<f64>,
+    /// The floor plan of the last estimate (the most probable one), where a re-seeded cloud
+    /// goes; and whether the particles are on more than one plan.
+    level: u16,
+    mixed: bool,
+}
+
+/// A floor change for the particles on one plan (see [`ParticleFilter::climb`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Climb {
+    /// The plan the particles are on and the one they climb to (indices into the plans).
+    pub from: u16,
+    pub to: u16,
+    /// The connectors (centres, m) a climb from `from` to `to` can use; none: every
+    /// particle climbs.
+    pub points: Vec<[f64; 2]>,
 }
 
 impl PfSettings {
@@ -299,6 +317,8 @@ impl ParticleFilter {
             steps: 0,
             bins: Vec::new(),
             pointers: Vec::new(),
+            level: 0,
+            mixed: false,
             last: Estimate {
                 x: start[0],
                 y: start[1],
@@ -324,14 +344,65 @@ impl ParticleFilter {
     pub fn current(&self) -> Estimate {
         let m = moments(&self.particles, 0.0, 0.0);
         let n_eff = m.w * m.w / m.w2.max(1e-300);
-        estimate(
-            &self.particles,
-            self.s.estimate,
-            self.s.cluster_radius_m,
-            &m,
-            (0.0, 0.0),
-            n_eff,
-        )
+        self.estimate_on_level(&m, (0.0, 0.0), n_eff).0
+    }
+
+    /// The plan of the last estimate: the most probable one when the particles are on
+    /// several (0 on one floor).
+    pub fn level(&self) -> u16 {
+        self.level
+    }
+
+    /// Puts every particle on plan `level` (the start floor of a walk through a building).
+    pub fn set_level(&mut self, level: u16) {
+        self.level = level;
+        self.mixed = false;
+        for p in &mut self.particles {
+            p.level = level;
+        }
+    }
+
+    /// The estimate from the sums `m` (relative to `r`); with particles on several plans,
+    /// that of the most probable plan (the most weight), from its particles alone.
+    fn estimate_on_level(&self, m: &Moments, r: (f64, f64), n_eff: f64) -> (Estimate, u16) {
+        let (kind, radius) = (self.s.estimate, self.s.cluster_radius_m);
+        if !self.mixed {
+            return (
+                estimate(&self.particles, kind, radius, m, r, n_eff),
+                self.level,
+            );
+        }
+        let mut per_level: Vec<f64> = Vec::new();
+        for p in &self.particles {
+            let l = p.level as usize;
+            if per_level.len() <= l {
+                per_level.resize(l + 1, 0.0);
+            }
+            per_level[l] += p.w.max(0.0);
+        }
+        let level = (0..per_level.len())
+            .max_by(|&a, &b| per_level[a].total_cmp(&per_level[b]).then(b.cmp(&a)))
+            .unwrap_or(0) as u16;
+        let on: Vec<Particle> = self
+            .particles
+            .iter()
+            .filter(|p| p.level == level)
+            .copied()
+            .collect();
+        let mo = moments(&on, r.0, r.1);
+        if mo.w <= 0.0 {
+            return (estimate(&self.particles, kind, radius, m, r, n_eff), level);
+        }
+        (estimate(&on, kind, radius, &mo, r, n_eff), level)
+    }
+
+    /// Whether the particles are on more than one plan, after they changed.
+    fn check_mixed(&mut self) {
+        let first = self.particles.first().map_or(self.level, |p| p.level);
+        self.mixed = self.particles.iter().any(|p| p.level != first);
+        if !self.mixed {
+            self.level = first;
+        }
     }
 
     /// How many steps the whole cloud crossed a wall (and was let through).
@@ -363,12 +434,17 @@ impl ParticleFilter {
 
     /// The end of the walk: every smoothed estimate not yet taken.
     pub fn finish(&mut self, grid: &Grid) -> Vec<(usize, Estimate)> {
+        self.finish_on(&[grid])
+    }
+
+    /// [`ParticleFilter::finish`] in a building (the plans of [`ParticleFilter::step_on`]).
+    pub fn finish_on(&mut self, plans: &[&Grid]) -> Vec<(usize, Estimate)> {
         let mut out = self.take_smoothed();
         if let Some(l) = &mut self.lineage {
             out.extend(l.finish());
         }
         if let Some(h) = &mut self.history {
-            out.extend(h.finish(grid));
+            out.extend(h.finish(plans));
         }
         out
     }
@@ -454,6 +530,7 @@ impl ParticleFilter {
                 sin_off: 0.0,
                 scale: sc.sample(&mut self.rng).max(0.3),
                 w: 1.0 / n as f64,
+                level: self.level,
             });
             let o: f64 = off.sample(&mut self.rng);
             let p = self.particles.last_mut().expect("pushed");
@@ -479,13 +556,19 @@ impl ParticleFilter {
     /// One step of measured `length` (m) and `heading` (azimuth, rad, clockwise from
     /// north); returns the estimate after it.
     pub fn step(&mut self, length: f64, heading: f64, grid: &Grid) -> Estimate {
+        self.step_on(length, heading, &[grid])
+    }
+
+    /// [`ParticleFilter::step`] in a building: each particle walks on its own floor's plan,
+    /// `plans[level]`.
+    pub fn step_on(&mut self, length: f64, heading: f64, plans: &[&Grid]) -> Estimate {
         if let Some(h) = &mut self.history
             && h.is_empty()
         {
             // The start cloud (after any events before the first step).
             self.hist_origin.clear();
             self.hist_origin.extend(0..self.particles.len() as u32);
-            h.push(&self.particles, &self.hist_origin, Link::None, grid);
+            h.push(&self.particles, &self.hist_origin, Link::None, plans);
             self.hist_origin.clear();
             self.hist_origin.extend(0..self.particles.len() as u32);
         }
@@ -493,14 +576,16 @@ impl ParticleFilter {
             length,
             heading,
             walls: true,
+            climb: false,
         };
         let (rx, ry) = (self.last.x, self.last.y);
+        let walls: Vec<_> = plans.iter().map(|g| g.collider()).collect();
         let mut m = super::motion::move_particles(
             &mut self.particles,
             &self.s,
             &mut self.rng,
             (length, heading),
-            &grid.collider(),
+            &walls,
             (rx, ry),
         );
         let mut total = m.w;
@@ -525,7 +610,9 @@ impl ParticleFilter {
                 let c = [self.last.x, self.last.y];
                 let radius =
                     self.s.start_radius_m.max(1.0) * (1.0 + self.recoveries as f64).min(10.0);
+                let grid = plans.get(self.level as usize).unwrap_or(&plans[0]);
                 self.seed_around(c, radius, grid);
+                self.mixed = false;
                 m = moments(&self.particles, rx, ry);
                 total = m.w;
             }
@@ -533,14 +620,8 @@ impl ParticleFilter {
             self.passes_in_a_row = 0;
         }
         let n_eff = total * total / m.w2;
-        let est = estimate(
-            &self.particles,
-            self.s.estimate,
-            self.s.cluster_radius_m,
-            &m,
-            (rx, ry),
-            n_eff,
-        );
+        let (est, level) = self.estimate_on_level(&m, (rx, ry), n_eff);
+        self.level = level;
         let resample = n_eff < self.s.resample_below * self.particles.len() as f64;
         if !resample || self.lineage.is_some() || self.history.is_some() {
             // Normalised weights (killed ones 0); resampling alone does not need them.
@@ -555,8 +636,11 @@ impl ParticleFilter {
         self.origin.extend(0..self.particles.len() as u32);
         if resample {
             self.resample(total);
+            if self.mixed {
+                self.check_mixed();
+            }
         }
-        self.record_cloud(grid);
+        self.record_cloud(plans);
         self.steps += 1;
         self.last = est;
         est
@@ -616,14 +700,100 @@ impl ParticleFilter {
         true
     }
 
+    /// A floor change the barometer saw, for the particles on each `from` plan of `climbs`.
+    /// A particle climbs to `to` (weight c·g + 1 − c, g the Gaussian of sd `sd_m` of its
+    /// distance to the nearest of the climb's connectors, c the `confidence` that the
+    /// walker was at one: the change moves the cloud toward the connectors as a landmark
+    /// does) or stays on its floor (weight `p_false`, the chance that the barometer's change
+    /// is false), drawn in proportion, its weight multiplied by their sum. So the cloud
+    /// follows the barometer, and the particles left behind hedge against a false change
+    /// (those few die at the next resampling unless the plans say otherwise). A climb
+    /// without connectors takes all its particles. Particles on a plan no climb starts from
+    /// are weighted `p_false`. Returns whether any particle was near a connector.
+    pub fn climb(&mut self, climbs: &[Climb], sd_m: f64, confidence: f64, p_false: f64) -> bool {
+        if self.particles.is_empty() || climbs.is_empty() {
+            return false;
+        }
+        let k = -0.5 / sd_m.max(1e-3).powi(2);
+        let c = confidence.clamp(0.0, 1.0);
+        // g for each particle (None: no climb from its plan).
+        let g: Vec<Option<f64>> = self
+            .particles
+            .iter()
+            .map(|p| {
+                let cl = climbs.iter().find(|cl| cl.from == p.level)?;
+                if cl.points.is_empty() {
+                    return Some(1.0);
+                }
+                let d2 = cl
+                    .points
+                    .iter()
+                    .map(|q| (p.x - q[0]).powi(2) + (p.y - q[1]).powi(2))
+                    .fold(f64::INFINITY, f64::min);
+                Some((k * d2).exp())
+            })
+            .collect();
+        let best = self
+            .particles
+            .iter()
+            .zip(&g)
+            .map(|(p, g)| g.unwrap_or(0.0) * p.w.max(0.0))
+            .fold(0.0, f64::max);
+        let near = best > 0.0 && best >= 1e-4 / self.particles.len() as f64;
+        let stay = p_false.clamp(0.0, 1.0);
+        let mut total = 0.0;
+        for (p, g) in self.particles.iter_mut().zip(&g) {
+            let cl = climbs.iter().find(|cl| cl.from == p.level);
+            match (cl, g) {
+                (Some(cl), _) if cl.points.is_empty() => p.level = cl.to,
+                (Some(cl), Some(g)) => {
+                    let a = c * g + 1.0 - c;
+                    if self.rng.random::<f64>() * (a + stay) < a {
+                        p.level = cl.to;
+                    }
+                    p.w = p.w.max(0.0) * (a + stay);
+                }
+                _ => p.w = p.w.max(0.0) * stay,
+            }
+            total += p.w.max(0.0);
+        }
+        if total <= 0.0 {
+            // Every particle was on a plan without a climb and p_false = 0: keep them.
+            for p in &mut self.particles {
+                p.w = 1.0;
+            }
+            total = self.particles.len() as f64;
+        }
+        let mut m = Moments::default();
+        for p in &mut self.particles {
+            p.w = p.w.max(0.0) / total;
+            m.add(p.w, 0.0, 0.0);
+        }
+        self.check_mixed();
+        if m.w * m.w / m.w2 < self.s.resample_below * self.particles.len() as f64 {
+            self.resample_to(1.0, self.particles.len().max(self.s.particles));
+            self.check_mixed();
+        }
+        if let Some(h) = &mut self.history {
+            h.replace_last(&self.particles, &self.hist_origin);
+            h.mark_climb();
+            self.hist_origin.clear();
+            self.hist_origin.extend(0..self.particles.len() as u32);
+        }
+        let m = moments(&self.particles, 0.0, 0.0);
+        let n_eff = m.w * m.w / m.w2.max(1e-300);
+        self.level = self.estimate_on_level(&m, (0.0, 0.0), n_eff).1;
+        near
+    }
+
     /// This step's cloud (after resampling) into the backward smoother's history.
-    fn record_cloud(&mut self, grid: &Grid) {
+    fn record_cloud(&mut self, plans: &[&Grid]) {
         let Some(h) = &mut self.history else { return };
         if self.hist_origin.len() != self.particles.len() {
             self.hist_origin.clear();
             self.hist_origin.extend(0..self.particles.len() as u32);
         }
-        if let Some(e) = h.push(&self.particles, &self.hist_origin, self.link, grid) {
+        if let Some(e) = h.push(&self.particles, &self.hist_origin, self.link, plans) {
             self.smoothed.push(e);
         }
         self.hist_origin.clear();
@@ -947,6 +1117,84 @@ mod tests {
         assert_eq!(idx, (0..50).collect::<Vec<_>>());
         let y = 1.0 + 0.7 * 20.0;
         assert!((lagged[19].1.y - y).abs() < 1.5, "{:?}", lagged[19].1);
+    }
+
+    #[test]
+    fn a_climb_moves_the_cloud_to_the_other_plan_whose_walls_it_then_walks_by() {
+        // Floor 0: the corridor; floor 1: an open hall (x from -20 to 30 m). The heading is
+        // biased 8° east: on floor 0 the walls hold the cloud in the corridor, on floor 1
+        // nothing does.
+        let corr = corridor();
+        let mut hall = Grid::new(500, 400, 0.1);
+        hall.origin = [-20.0, 0.0];
+        let plans = [&corr, &hall];
+        let walk = |climb: Option<[f64; 2]>| {
+            let mut pf = ParticleFilter::new(PfSettings::default(), [5.0, 1.0], &corr).unwrap();
+            let mut near = None;
+            if let Some(at) = climb {
+                let c = Climb {
+                    from: 0,
+                    to: 1,
+                    points: vec![at],
+                };
+                near = Some(pf.climb(&[c], 2.0, 0.95, 1e-3));
+            }
+            let on_hall = pf.particles().iter().filter(|p| p.level == 1).count();
+            let e = (0..45).fold(None, |_, _| {
+                Some(pf.step_on(0.7, 8f64.to_radians(), &plans))
+            });
+            (e.unwrap(), pf.level(), near, on_hall, pf.particles().len())
+        };
+        let (stay, level, _, _, _) = walk(None);
+        assert_eq!(level, 0);
+        assert!((4.0..6.0).contains(&stay.x), "floor 0: x {}", stay.x);
+        // At the connector: (almost) every particle climbs.
+        let (up, level, near, on_hall, n) = walk(Some([5.0, 1.0]));
+        assert_eq!((level, near), (1, Some(true)));
+        assert!(
+            on_hall as f64 >= 0.99 * n as f64,
+            "{on_hall} of {n} climbed"
+        );
+        let drift = 5.0 + 0.7 * 45.0 * 8f64.to_radians().sin();
+        assert!(
+            (up.x - drift).abs() < 1.5,
+            "floor 1: x {} for {drift}",
+            up.x
+        );
+        // Far from every connector the barometer is still believed: the cloud climbs as it
+        // is, and says no particle was near.
+        let (_, level, near, on_hall, n) = walk(Some([5.0, 39.0]));
+        assert_eq!((level, near), (1, Some(false)));
+        assert!(
+            on_hall as f64 >= 0.95 * n as f64,
+            "{on_hall} of {n} climbed"
+        );
+    }
+
+    #[test]
+    fn the_estimate_is_on_the_most_probable_floor() {
+        let g = corridor();
+        let mut pf = ParticleFilter::new(PfSettings::default(), [5.0, 1.0], &g).unwrap();
+        // A third of the weight on plan 1, far north: the estimate ignores it.
+        let n = pf.particles.len();
+        for (i, p) in pf.particles.iter_mut().enumerate() {
+            if i % 3 == 0 {
+                (p.level, p.y) = (1, 30.0);
+            }
+        }
+        pf.check_mixed();
+        let e = pf.current();
+        assert!(pf.mixed && e.y < 4.0, "{e:?}");
+        // Two thirds up there: it is on plan 1 now.
+        for (i, p) in pf.particles.iter_mut().enumerate() {
+            if i % 3 != 2 {
+                (p.level, p.y) = (1, 30.0);
+            }
+        }
+        let m = moments(&pf.particles, 0.0, 0.0);
+        let (e, level) = pf.estimate_on_level(&m, (0.0, 0.0), n as f64);
+        assert_eq!(level, 1);
+        assert!((e.y - 30.0).abs() < 1e-9 && e.std_y < 1e-9, "{e:?}");
     }
 
     #[test]
