@@ -17,8 +17,24 @@ pub(crate) fn move_particles(
     particles: &mut [Particle],
     s: &PfSettings,
     rng: &mut SmallRng,
-    (length, heading): (f64, f64),
+    step: (f64, f64),
     walls: &[Collider<'_>],
+    r: (f64, f64),
+) -> Moments {
+    // One plan (every walk but those through a building): the loop without the lookup.
+    match walls {
+        [one] => move_with(particles, s, rng, step, |_| one, r),
+        _ => move_with(particles, s, rng, step, |l| &walls[l as usize], r),
+    }
+}
+
+#[inline(always)]
+fn move_with<'a, 'b: 'a>(
+    particles: &mut [Particle],
+    s: &PfSettings,
+    rng: &mut SmallRng,
+    (length, heading): (f64, f64),
+    walls: impl Fn(u16) -> &'a Collider<'b>,
     (rx, ry): (f64, f64),
 ) -> Moments {
     let len_noise = Normal::new(0.0, s.length_sd.max(1e-9)).expect("sd > 0");
@@ -43,7 +59,7 @@ pub(crate) fn move_particles(
         let (nx, ny) = (p.x + l * sin_th, p.y + l * cos_th);
         // A killed particle keeps its weight negated, in case the whole cloud must be
         // let through (below); it counts as zero everywhere else.
-        if p.w > 0.0 && walls[p.level as usize].blocked(p.x, p.y, nx, ny) {
+        if p.w > 0.0 && walls(p.level).blocked(p.x, p.y, nx, ny) {
             p.w = -p.w;
         }
         p.x = nx;

@@ -71,24 +71,22 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
     let mut waypoints: Vec<Waypoint> = Vec::new();
     let mut unknown: BTreeMap<String, usize> = BTreeMap::new();
     let mut brand_model = (None::<String>, None::<String>);
-    let mut fields: Vec<&[u8]> = Vec::with_capacity(16);
     let mut vals = [0f64; 8];
     let mut joined = 0usize;
 
-    for (ln, line) in text::lines(data) {
+    text::split_lines(data, b"\t", false, |ln, line, all| {
         if line.is_empty() {
-            continue;
+            return Ok(());
         }
         if line[0] == b'#' {
             header_line(line, &mut rec, &mut brand_model);
-            continue;
+            return Ok(());
         }
-        fields.clear();
-        fields.extend(line.split(|&b| b == b'\t'));
+        let mut fields = all;
         // A trailing tab is harmless; an empty field inside the record would shift every
         // value after it into the wrong column.
-        while fields.last().is_some_and(|f| f.is_empty()) {
-            fields.pop();
+        while let [rest @ .., b""] = fields {
+            fields = rest;
         }
         if let Some(i) = fields.iter().position(|f| f.is_empty()) {
             return Err(Error::parse(
@@ -103,16 +101,15 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
         // Records glued together: a later field starts with TYPE_. Split them apart
         // (rare, so the common line takes the fast path).
         if !fields.iter().skip(2).any(|f| f.starts_with(b"TYPE_")) {
-            record(
+            return record(
                 path,
                 ln,
-                &fields,
+                fields,
                 &mut streams,
                 &mut waypoints,
                 &mut unknown,
                 &mut vals,
-            )?;
-            continue;
+            );
         }
         let mut starts = vec![0usize];
         starts.extend(
@@ -148,7 +145,8 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                 &mut vals,
             )?;
         }
-    }
+        Ok(())
+    })?;
 
     let mut phone = Device::new("phone");
     phone.model = match brand_model {

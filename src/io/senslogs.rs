@@ -55,11 +55,25 @@ pub fn read(path: &Path) -> Result<Recording> {
     };
     let mut rec = Recording::new(dir, Format::Senslogs);
     let mut phone = Device::new("phone");
-    for (name, kind, need) in FILES {
-        let Some(p) = text::find_in(dir, name) else {
-            continue;
-        };
-        phone.streams.push(read_sensor(&p, kind, need)?);
+    // The per-sensor files are independent: parsed in parallel (and the motion capture's
+    // truth beside them), the first error in file order reported.
+    let files: Vec<_> = FILES
+        .iter()
+        .filter_map(|&(name, kind, need)| Some((text::find_in(dir, name)?, kind, need)))
+        .collect();
+    let gt_path = text::find_in(dir, "groundtruth.csv");
+    let (streams, gt) = rayon::join(
+        || {
+            use rayon::prelude::*;
+            files
+                .par_iter()
+                .map(|(p, kind, need)| read_sensor(p, *kind, *need))
+                .collect::<Vec<_>>()
+        },
+        || gt_path.as_deref().map(read_groundtruth),
+    );
+    for s in streams {
+        phone.streams.push(s?);
     }
     if phone.streams.is_empty() {
         return Err(Error::invalid(
@@ -94,8 +108,8 @@ pub fn read(path: &Path) -> Result<Recording> {
         let v = String::from_utf8_lossy(&b).trim().to_string();
         rec.meta.extra.insert("mocap_time_offset_s".into(), v);
     }
-    if let Some(p) = text::find_in(dir, "groundtruth.csv") {
-        let gt = read_groundtruth(&p)?;
+    if let Some(gt) = gt {
+        let gt = gt?;
         // The motion-capture positions (ENU room frame, metres) are the track's truth: as
         // waypoints, one per second, so tracks start at and are scored against them.
         let wps = positions_as_waypoints(&gt, 1.0);
@@ -128,6 +142,12 @@ pub fn read(path: &Path) -> Result<Recording> {
 
 fn read_sensor(path: &Path, kind: SensorKind, need: usize) -> Result<Stream> {
     let data = text::load(path)?;
+    parse_sensor(path, &data, kind, need)
+}
+
+/// One Senslogs sensor file already in memory (`time v1 v2 ...` per line, spaces; `need`
+/// values); `path` is used in messages.
+pub fn parse_sensor(path: &Path, data: &[u8], kind: SensorKind, need: usize) -> Result<Stream> {
     let mut stream = match kind {
         SensorKind::GyroscopeUncalibrated | SensorKind::MagnetometerUncalibrated => {
             Stream::new(kind, &UNCAL)
@@ -136,18 +156,13 @@ fn read_sensor(path: &Path, kind: SensorKind, need: usize) -> Result<Stream> {
         SensorKind::Pressure => Stream::new(kind, &["p"]),
         _ => Stream::xyz(kind),
     };
+    // One row a line: room for all of them at once (no regrowth copies).
+    let rows = memchr::memchr_iter(b'\n', data).count() + 1;
+    stream.t.reserve_exact(rows);
+    stream.data.reserve_exact(rows * stream.columns.len());
     let mut heading_acc: Option<Vec<f64>> = None;
     let mut vals = [0f64; 8];
-    let mut fields: Vec<&[u8]> = Vec::with_capacity(8);
-    for (ln, line) in text::lines(&data) {
-        fields.clear();
-        fields.extend(
-            line.split(u8::is_ascii_whitespace)
-                .filter(|f| !f.is_empty()),
-        );
-        if fields.is_empty() {
-            continue;
-        }
+    text::split_lines(data, b" \t", true, |ln, _, fields| {
         if fields.len() < need + 1 {
             return Err(Error::parse(
                 path,
@@ -173,7 +188,8 @@ fn read_sensor(path: &Path, kind: SensorKind, need: usize) -> Result<Stream> {
         } else {
             push_checked(&mut stream, path, ln, t, &vals[..need])?;
         }
-    }
+        Ok(())
+    })?;
     if stream.is_empty() {
         return Err(Error::invalid(path, "no samples"));
     }

@@ -207,6 +207,62 @@ pub fn lines(data: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
     })
 }
 
+/// Each line of `data` split into fields in one scan for separators and newlines together
+/// (fields are short: one search per field beats a line search and then a field search):
+/// `f(line number from 1, the line, its fields)`. `seps` are the field separators (one or
+/// two bytes, e.g. a tab, or a space and a tab); with `skip_empty` runs of separators count
+/// as one and lines without fields are skipped (whitespace-separated text), else every
+/// field is kept, empty or not. A `\r` before the newline is not part of the line. The
+/// first error `f` returns stops the scan.
+pub fn split_lines<'a>(
+    data: &'a [u8],
+    seps: &[u8],
+    skip_empty: bool,
+    mut f: impl FnMut(usize, &'a [u8], &[&'a [u8]]) -> Result<()>,
+) -> Result<()> {
+    let (a, b) = match *seps {
+        [a] => (a, a),
+        [a, b] => (a, b),
+        _ => panic!("split_lines takes one or two separators"),
+    };
+    let mut hits = memchr::memchr3_iter(a, b, b'\n', data);
+    let mut fields: Vec<&'a [u8]> = Vec::with_capacity(16);
+    let (mut start, mut ln) = (0usize, 0usize);
+    while start < data.len() {
+        ln += 1;
+        fields.clear();
+        let mut from = start;
+        let end = loop {
+            match hits.next() {
+                Some(i) if data[i] != b'\n' => {
+                    if !skip_empty || i > from {
+                        fields.push(&data[from..i]);
+                    }
+                    from = i + 1;
+                }
+                Some(i) => break i,
+                None => break data.len(),
+            }
+        };
+        let line_end = if end > start && data[end - 1] == b'\r' {
+            end - 1
+        } else {
+            end
+        };
+        let last = &data[from.min(line_end)..line_end];
+        if !skip_empty || !last.is_empty() {
+            fields.push(last);
+        }
+        let line = &data[start..line_end];
+        start = end + 1;
+        if skip_empty && fields.is_empty() {
+            continue;
+        }
+        f(ln, line, &fields)?;
+    }
+    Ok(())
+}
+
 /// Shortens a field for an error message.
 pub fn show(field: &[u8]) -> String {
     let s = String::from_utf8_lossy(field);
@@ -219,10 +275,29 @@ pub fn show(field: &[u8]) -> String {
 
 /// Parses a finite f64. NaN and infinities are rejected: a sensor value that is not a
 /// number is a broken line, and letting it through would poison every filter after it.
+#[inline]
 pub fn parse_f64(path: &Path, line: usize, field: &[u8], what: &str) -> Result<f64> {
-    let v = std::str::from_utf8(field)
-        .ok()
-        .and_then(|s| s.trim().parse::<f64>().ok());
+    // Most fields are plain decimals: the fast path inline, the rest out of line.
+    match simple_decimal(field) {
+        Some(v) => Ok(v),
+        None => parse_f64_slow(path, line, field, what),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn parse_f64_slow(path: &Path, line: usize, field: &[u8], what: &str) -> Result<f64> {
+    // The bytes straight to the float (fast-float2: Lemire's algorithm, correctly
+    // rounded as the standard parser, 2-3x faster and no UTF-8 check); a field it refuses
+    // gets the standard parser (Unicode spaces around it) before it is an error.
+    let f = field.trim_ascii();
+    let v = simple_decimal(f)
+        .or_else(|| fast_float2::parse::<f64, _>(f).ok())
+        .or_else(|| {
+            std::str::from_utf8(field)
+                .ok()
+                .and_then(|s| s.trim().parse::<f64>().ok())
+        });
     match v {
         Some(v) if v.is_finite() => Ok(v),
         Some(_) => Err(Error::parse(
@@ -240,9 +315,12 @@ pub fn parse_f64(path: &Path, line: usize, field: &[u8], what: &str) -> Result<f
 
 /// Parses an integer (timestamps in ns or ms must stay exact until converted).
 pub fn parse_i64(path: &Path, line: usize, field: &[u8], what: &str) -> Result<i64> {
-    std::str::from_utf8(field)
-        .ok()
-        .and_then(|s| s.trim().parse::<i64>().ok())
+    digits(field.trim_ascii())
+        .or_else(|| {
+            std::str::from_utf8(field)
+                .ok()
+                .and_then(|s| s.trim().parse::<i64>().ok())
+        })
         .ok_or_else(|| {
             Error::parse(
                 path,
@@ -250,6 +328,60 @@ pub fn parse_i64(path: &Path, line: usize, field: &[u8], what: &str) -> Result<i
                 format!("{what} must be an integer, found {}", show(field)),
             )
         })
+}
+
+/// A plain decimal (`-0.74057007`, `9.81`, `12`: an optional sign, at most 15 digits, at
+/// most one point, no exponent) by Clinger's fast path (Clinger 1990): the digits as an
+/// integer m < 10^15 < 2^53 and 10^k (k ≤ 15) are exact doubles, so one IEEE division gives
+/// the correctly rounded value, the same as any correct parser. Else `None`.
+#[inline]
+fn simple_decimal(f: &[u8]) -> Option<f64> {
+    const POW10: [f64; 16] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+    ];
+    let (neg, body) = match f.first()? {
+        b'-' => (true, &f[1..]),
+        b'+' => (false, &f[1..]),
+        _ => (false, f),
+    };
+    let (mut m, mut n, mut frac, mut point) = (0u64, 0usize, 0usize, false);
+    for &b in body {
+        let d = b.wrapping_sub(b'0');
+        if d <= 9 {
+            m = m * 10 + d as u64;
+            n += 1;
+            frac += point as usize;
+            if n > 15 {
+                return None;
+            }
+        } else if b == b'.' && !point {
+            point = true;
+        } else {
+            return None;
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    let v = m as f64 / POW10[frac];
+    Some(if neg { -v } else { v })
+}
+
+/// A run of 1-18 ASCII digits as an integer (cannot overflow), else `None` (the caller
+/// then tries the standard parser: signs, longer numbers).
+fn digits(f: &[u8]) -> Option<i64> {
+    if f.is_empty() || f.len() > 18 {
+        return None;
+    }
+    let mut v = 0i64;
+    for &b in f {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = v * 10 + d as i64;
+    }
+    Some(v)
 }
 
 /// Appends a sample after checking that time does not go backwards.
@@ -340,6 +472,46 @@ pub fn check_plausible(rec: &crate::recording::Recording) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_number_parsing_gives_the_standard_parsers_values_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::SmallRng::seed_from_u64(7);
+        let p = Path::new("x.txt");
+        for i in 0..200_000 {
+            // Decimals of 1-18 digits with the point anywhere (or none), signs, and some
+            // exponents: both the fast path and the fallback.
+            let digits = rng.random_range(1..=18);
+            let mut s: String = (0..digits)
+                .map(|_| char::from(b'0' + rng.random_range(0..10u8)))
+                .collect();
+            if rng.random_bool(0.8) {
+                s.insert(rng.random_range(0..=s.len()), '.');
+            }
+            if rng.random_bool(0.3) {
+                s.insert(0, '-');
+            }
+            if i % 10 == 0 {
+                s.push_str(&format!("e{}", rng.random_range(-30..30)));
+            }
+            let want: f64 = s.parse().unwrap();
+            let got = parse_f64(p, 1, s.as_bytes(), "v").unwrap();
+            assert_eq!(got.to_bits(), want.to_bits(), "{s}");
+        }
+        for (s, want) in [("-0", -0.0f64), ("1.", 1.0), (".5", 0.5), (" 2.5\t", 2.5)] {
+            let got = parse_f64(p, 1, s.as_bytes(), "v").unwrap();
+            assert_eq!(got.to_bits(), want.to_bits(), "{s}");
+        }
+        for bad in [".", "-", "+", "1.2.3", "1,5", "", "nan", "inf", "0x10"] {
+            assert!(parse_f64(p, 3, bad.as_bytes(), "v").is_err(), "{bad}");
+        }
+        assert_eq!(
+            parse_i64(p, 1, b"1574417727123", "t").unwrap(),
+            1574417727123
+        );
+        assert_eq!(parse_i64(p, 1, b" -42 ", "t").unwrap(), -42);
+        assert!(parse_i64(p, 1, b"12a", "t").is_err());
+    }
 
     #[test]
     fn lines_are_numbered_and_crlf_stripped() {
