@@ -11,6 +11,15 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 mod common;
 
+/// A gzipped text file's text.
+fn gunzip(p: &Path) -> String {
+    let mut text = String::new();
+    flate2::read::MultiGzDecoder::new(std::fs::File::open(p).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    text
+}
+
 /// About `target` bytes of ILC text: the body of a real trace repeated, each copy shifted
 /// in time past the previous one so the streams stay in time order.
 pub fn big_ilc_text(target: usize) -> Vec<u8> {
@@ -18,10 +27,7 @@ pub fn big_ilc_text(target: usize) -> Vec<u8> {
         "ilc/site1/B1/path_data_files/5dda257f9191710006b572b5.txt.gz",
         "ilc/site1/B1/path_data_files/5dda14b6c5b77e0006b1753d.txt.gz",
     );
-    let mut text = String::new();
-    flate2::read::MultiGzDecoder::new(std::fs::File::open(p).unwrap())
-        .read_to_string(&mut text)
-        .unwrap();
+    let text = gunzip(&p);
     let body: Vec<(i64, &str)> = text
         .lines()
         .filter(|l| !l.starts_with('#'))
@@ -50,10 +56,7 @@ pub fn big_senslogs_text(target: usize) -> Vec<u8> {
         "attitude/Thibaud_Nexus5_NoDist_Texting/accelerometer.txt.gz",
         "attitude/Thibaud_Nexus5_NoDist_Texting/accelerometer.txt.gz",
     );
-    let mut text = String::new();
-    flate2::read::MultiGzDecoder::new(std::fs::File::open(p).unwrap())
-        .read_to_string(&mut text)
-        .unwrap();
+    let text = gunzip(&p);
     let body: Vec<(f64, &str)> = text
         .lines()
         .filter_map(|l| {

@@ -66,6 +66,33 @@ fn tower(dir: &std::path::Path) -> (std::path::PathBuf, common::Run) {
     (out, r)
 }
 
+/// Every gyroscope, accelerometer, magnetometer and pressure sample of `rec` pushed into
+/// `tr` in time order (ties in that order), then `finish`: all the updates.
+fn replay(tr: &mut pdr::tracker::Tracker, rec: &pdr::Recording) -> Vec<pdr::tracker::Update> {
+    use pdr::SensorKind::{Accelerometer, Gyroscope, Magnetometer, Pressure};
+    let mut samples: Vec<(f64, usize, Vec<f64>)> = Vec::new();
+    for (k, kind) in [Gyroscope, Accelerometer, Magnetometer, Pressure]
+        .into_iter()
+        .enumerate()
+    {
+        for (t, v) in rec.stream(kind).unwrap().rows() {
+            samples.push((t, k, v.to_vec()));
+        }
+    }
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut ups = Vec::new();
+    for (t, k, v) in samples {
+        ups.extend(match k {
+            0 => tr.push_gyro(t, [v[0], v[1], v[2]]),
+            1 => tr.push_accel(t, [v[0], v[1], v[2]]),
+            2 => tr.push_mag(t, [v[0], v[1], v[2]]),
+            _ => tr.push_pressure(t, v[0]),
+        });
+    }
+    ups.extend(tr.finish().unwrap());
+    ups
+}
+
 #[test]
 fn stairs_up_and_a_lift_down_make_floor_changes_on_every_pose() {
     let dir = tempfile::tempdir().unwrap();
@@ -146,7 +173,6 @@ fn a_bad_start_floor_is_an_error_not_a_panic() {
 /// they become certain, and the poses after them carry the new floor.
 #[test]
 fn the_streaming_tracker_follows_the_floors() {
-    use pdr::SensorKind::{Accelerometer, Gyroscope, Magnetometer, Pressure};
     use pdr::tracker::{Tracker, Update};
     let dir = tempfile::tempdir().unwrap();
     let ramp = |t: f64, a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
@@ -155,27 +181,7 @@ fn the_streaming_tracker_follows_the_floors() {
     let mut setup = pdr::pipeline::setup_for(&rec, &Default::default());
     setup.start_floor = Some(1);
     let mut tr = Tracker::new(setup).unwrap();
-    let mut samples: Vec<(f64, usize, Vec<f64>)> = Vec::new();
-    for (k, kind) in [Gyroscope, Accelerometer, Magnetometer, Pressure]
-        .into_iter()
-        .enumerate()
-    {
-        let s = rec.stream(kind).unwrap();
-        for (t, v) in s.rows() {
-            samples.push((t, k, v.to_vec()));
-        }
-    }
-    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut ups = Vec::new();
-    for (t, k, v) in samples {
-        ups.extend(match k {
-            0 => tr.push_gyro(t, [v[0], v[1], v[2]]),
-            1 => tr.push_accel(t, [v[0], v[1], v[2]]),
-            2 => tr.push_mag(t, [v[0], v[1], v[2]]),
-            _ => tr.push_pressure(t, v[0]),
-        });
-    }
-    ups.extend(tr.finish().unwrap());
+    let ups = replay(&mut tr, &rec);
     let changes: Vec<_> = ups
         .iter()
         .filter_map(|u| match u {
@@ -326,7 +332,6 @@ fn the_particle_filter_walks_through_a_building() {
 /// poses carry the particles' most probable floor.
 #[test]
 fn the_streaming_tracker_walks_through_a_building() {
-    use pdr::SensorKind::{Accelerometer, Gyroscope, Magnetometer, Pressure};
     use pdr::tracker::{MapSetup, Tracker, Update};
     let dir = tempfile::tempdir().unwrap();
     let (out, _) = tower(dir.path());
@@ -344,26 +349,7 @@ fn the_streaming_tracker_walks_through_a_building() {
         building: Some(building.clone()),
     });
     let mut tr = Tracker::new(setup).unwrap();
-    let mut samples: Vec<(f64, usize, Vec<f64>)> = Vec::new();
-    for (k, kind) in [Gyroscope, Accelerometer, Magnetometer, Pressure]
-        .into_iter()
-        .enumerate()
-    {
-        for (t, v) in rec.stream(kind).unwrap().rows() {
-            samples.push((t, k, v.to_vec()));
-        }
-    }
-    samples.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut ups = Vec::new();
-    for (t, k, v) in samples {
-        ups.extend(match k {
-            0 => tr.push_gyro(t, [v[0], v[1], v[2]]),
-            1 => tr.push_accel(t, [v[0], v[1], v[2]]),
-            2 => tr.push_mag(t, [v[0], v[1], v[2]]),
-            _ => tr.push_pressure(t, v[0]),
-        });
-    }
-    ups.extend(tr.finish().unwrap());
+    let ups = replay(&mut tr, &rec);
     let changes = ups
         .iter()
         .filter(|u| matches!(u, Update::FloorChange(c) if c.via.is_some()))
