@@ -86,6 +86,28 @@ pub struct MapSetup {
     pub building: Option<Arc<crate::map::Building>>,
 }
 
+impl MapSetup {
+    /// Tracking through `building` from floor `start`: that floor's plan, the building's
+    /// floors and connectors; an error when the building has no such floor.
+    pub fn in_building(building: Arc<crate::map::Building>, start: i32) -> Result<MapSetup> {
+        let map = building
+            .floor(start)
+            .ok_or_else(|| {
+                crate::Error::Settings(format!(
+                    "the building {} has no floor {start} to start on",
+                    building.source.display()
+                ))
+            })?
+            .map
+            .clone();
+        Ok(MapSetup {
+            map,
+            extra_landmarks: Vec::new(),
+            building: Some(building),
+        })
+    }
+}
+
 /// Everything a [`Tracker`] is built from.
 #[derive(Clone, Default)]
 pub struct TrackerSetup {

@@ -343,11 +343,12 @@ fn the_streaming_tracker_walks_through_a_building() {
     let mut setup = pdr::pipeline::setup_for(&rec, &Default::default());
     setup.start = Some(pdr::filter::StartSpec::FirstWaypoint.resolve(&rec).unwrap());
     setup.start_floor = Some(start_floor);
-    setup.map = Some(MapSetup {
-        map: building.floor(start_floor).unwrap().map.clone(),
-        extra_landmarks: Vec::new(),
-        building: Some(building.clone()),
-    });
+    setup.map = Some(MapSetup::in_building(building.clone(), start_floor).unwrap());
+    let err = MapSetup::in_building(building, 9)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("no floor 9"), "{err}");
     let mut tr = Tracker::new(setup).unwrap();
     let ups = replay(&mut tr, &rec);
     let changes = ups

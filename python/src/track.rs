@@ -309,27 +309,15 @@ impl Tracker {
             Some(p) => Some(std::sync::Arc::new(pdr::map::load_building(&p).or_py()?)),
             None => None,
         };
-        let start_map = match (&building, map) {
-            (_, Some(m)) => Some(m.get().map.clone()),
-            (Some(b), None) => {
-                let f = start_floor.unwrap_or(0);
-                match b.floor(f) {
-                    Some(fl) => Some(fl.map.clone()),
-                    None => {
-                        return Err(crate::errors::to_py(pdr::Error::Settings(format!(
-                            "the building {} has no floor {f} to start on",
-                            b.source.display()
-                        ))));
-                    }
-                }
-            }
+        let setup_map = match (building, map) {
+            (b, Some(m)) => Some(MapSetup {
+                map: m.get().map.clone(),
+                extra_landmarks: Vec::new(),
+                building: b,
+            }),
+            (Some(b), None) => Some(MapSetup::in_building(b, start_floor.unwrap_or(0)).or_py()?),
             (None, None) => None,
         };
-        if !t0.is_finite() {
-            return Err(bad_array(format!(
-                "t0 is {t0}, not a finite number of seconds"
-            )));
-        }
         let start = match start {
             None => None,
             Some(s) => {
@@ -351,14 +339,14 @@ impl Tracker {
                 Some(pdr::filter::ResolvedStart { filter, point, t0 })
             }
         };
-        if let (Some(m), Some(s)) = (&start_map, &start)
+        if let (Some(m), Some(s)) = (&setup_map, &start)
             && let StartSpec::Point(p) | StartSpec::Pose(p, _) = match s.filter {
                 pdr::filter::Start::Point(p) => StartSpec::Point(p),
                 pdr::filter::Start::Pose(p, h) => StartSpec::Pose(p, h),
                 pdr::filter::Start::Anywhere => StartSpec::Anywhere,
             }
         {
-            pdr::filter::check_start(p, settings.filter.start_radius_m, &m.grid).or_py()?;
+            pdr::filter::check_start(p, settings.filter.start_radius_m, &m.map.grid).or_py()?;
         }
         let start = start.or(Some(pdr::filter::ResolvedStart {
             filter: pdr::filter::Start::Point([0.0, 0.0]),
@@ -375,11 +363,7 @@ impl Tracker {
             person,
             carrying_mode,
             start,
-            map: start_map.map(|m| MapSetup {
-                map: m,
-                extra_landmarks: Vec::new(),
-                building,
-            }),
+            map: setup_map,
             attitude_updates,
             snapshot,
             six_axis,
