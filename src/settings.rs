@@ -41,16 +41,19 @@ pub struct Settings {
     pub events: EventSettings,
 }
 
-/// Step length: `K · term` per step (Tian et al. 2016: term = h·√f; Weinberg 2002:
-/// term = (Amax − Amin)^¼). A profile from `pdr fit-steps` replaces this table.
+/// Step length: `K · term` per step (Tian et al. 2016: term = h·√f; power: h·f^α; Weinberg
+/// 2002: term = (Amax − Amin)^¼). A profile from `pdr fit-steps` replaces this table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LengthSettings {
-    /// The model: `tian`, `weinberg` or `constant` (K metres per step).
+    /// The model: `tian`, `power`, `weinberg` or `constant` (K metres per step).
     pub model: LengthModel,
     /// K, fitted by least squares on walks of known length. Default 0.3076: Tian's model
     /// fitted on the 180 SLE test_path1 walks.
     pub k: f64,
+    /// The power model's exponent α (`L = K·h·f^α`), fitted with K by `pdr fit-steps --model
+    /// power`; ignored by the other models.
+    pub alpha: f64,
     /// The walker's height, m, when neither the recording nor the caller says (Tian's
     /// model needs one).
     pub height_m: Option<f64>,
@@ -63,6 +66,7 @@ impl Default for LengthSettings {
         LengthSettings {
             model: LengthModel::Tian,
             k: 0.3076,
+            alpha: 0.5,
             height_m: Some(1.75),
             per_person: BTreeMap::new(),
         }
@@ -75,7 +79,7 @@ impl LengthSettings {
     pub fn for_walker(&self, height_m: Option<f64>, person: Option<&str>) -> Result<StepLength> {
         let h = height_m.or(self.height_m);
         // `terms` checks the height and says what is missing.
-        self.model.terms(&[], h)?;
+        self.model.height(h)?;
         let k = person
             .and_then(|p| self.per_person.get(p))
             .copied()
@@ -84,6 +88,7 @@ impl LengthSettings {
             model: self.model,
             k,
             h: h.unwrap_or(1.0),
+            alpha: self.alpha,
         })
     }
 }
@@ -93,6 +98,7 @@ impl From<&crate::steps::Profile> for LengthSettings {
         LengthSettings {
             model: p.model,
             k: p.k,
+            alpha: p.alpha,
             height_m: p.height_m,
             per_person: p.per_person.clone(),
         }
@@ -192,6 +198,8 @@ impl Settings {
         check_filter(&self.filter)?;
         let l = &self.length;
         range("length.k", l.k, 1e-3, 5.0)?;
+        let (alo, ahi) = crate::steps::length::ALPHA_RANGE;
+        range("length.alpha", l.alpha, alo, ahi)?;
         if let Some(h) = l.height_m {
             crate::config::check_height(h)?;
         }

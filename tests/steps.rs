@@ -56,45 +56,61 @@ fn oxford_counts_default_and_thesis() {
 #[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn sle_distance_with_one_global_k() {
     let dir = tempfile::tempdir().unwrap();
-    let profile = dir.path().join("tian.toml");
     let sle = data().join("sle");
-    let mut fit: Vec<String> = vec!["fit-steps".into()];
-    let mut test: Vec<String> = vec!["eval".into(), "distance".into()];
-    for p in 1..=15 {
-        fit.push(
-            sle.join(format!("person{p:02}/test_path1"))
-                .display()
-                .to_string(),
+    let walks = |path: &str, persons: std::ops::RangeInclusive<u32>| -> Vec<String> {
+        persons
+            .map(|p| {
+                sle.join(format!("person{p:02}/{path}"))
+                    .display()
+                    .to_string()
+            })
+            .collect()
+    };
+    let (train, test) = (walks("test_path1", 1..=15), walks("test_path2", 1..=5));
+    // Fit on the 15 m walks, score on the 108 m ones (the data set's protocol).
+    let run = |model: &str| -> serde_json::Value {
+        let profile = dir.path().join(format!("{model}.toml"));
+        let mut args: Vec<&str> = vec!["fit-steps", "--model", model, "-o"];
+        args.push(profile.to_str().unwrap());
+        args.extend(train.iter().map(String::as_str));
+        let r = pdr(&args);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let text = std::fs::read_to_string(&profile).unwrap();
+        assert!(
+            text.contains(&format!("model = \"{model}\"")) && text.contains("walks = 180"),
+            "{text}"
         );
-    }
-    for p in 1..=5 {
-        test.push(
-            sle.join(format!("person{p:02}/test_path2"))
-                .display()
-                .to_string(),
-        );
-    }
-    fit.extend(["--model", "tian", "-o"].map(String::from));
-    fit.push(profile.display().to_string());
-    let args: Vec<&str> = fit.iter().map(String::as_str).collect();
-    let r = pdr(&args);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let text = std::fs::read_to_string(&profile).unwrap();
-    assert!(
-        text.contains("model = \"tian\"") && text.contains("walks = 180"),
-        "{text}"
-    );
-    test.extend(["--profile", profile.to_str().unwrap(), "--json"].map(String::from));
-    let args: Vec<&str> = test.iter().map(String::as_str).collect();
-    let v = eval_json(&args);
-    assert_eq!(v["recordings"].as_array().unwrap().len(), 60);
+        let mut args = vec!["eval", "distance", "--json", "--profile"];
+        args.push(profile.to_str().unwrap());
+        args.extend(test.iter().map(String::as_str));
+        let v = eval_json(&args);
+        assert_eq!(v["recordings"].as_array().unwrap().len(), 60);
+        v
+    };
+    let trend = |v: &serde_json::Value| {
+        let s = |sp: &str| f(&v["per_walking_speed"][sp]["mean_signed_error_pct"]);
+        s("fast") - s("slow")
+    };
+    let v = run("tian");
     let mean = f(&v["summary"]["abs_error_pct"]["mean"]);
-    // Measured: 5.4 % (K = 0.308).
+    // Measured: 5.4 % (K = 0.308); signed −2.2 % slow, −3.1 % normal, −6.7 % fast.
     assert!(mean <= 8.0, "test_path2 mean |distance error| {mean} %");
     for mode in ["bag", "hand_reading", "hand_swinging", "pocket"] {
         let m = f(&v["per_carrying_mode"][mode]["abs_error_pct"]["mean"]);
         assert!(m <= 10.0, "{mode}: {m} %");
     }
+    let tian_trend = trend(&v);
+    assert!(tian_trend < -2.5, "Tian's fast − slow {tian_trend:+.2} %");
+    // The speed trend: the power model (α fitted, 0.64) follows cadence. Measured: 5.0 %;
+    // signed −3.5 % slow, −2.2 % normal, −4.1 % fast (fast − slow −0.6 %).
+    let v = run("power");
+    let mean = f(&v["summary"]["abs_error_pct"]["mean"]);
+    assert!(mean <= 6.0, "power: mean |distance error| {mean} %");
+    let power_trend = trend(&v);
+    assert!(
+        power_trend.abs() < 2.0 && power_trend.abs() < tian_trend.abs() / 3.0,
+        "power's fast − slow {power_trend:+.2} % (Tian {tian_trend:+.2} %)"
+    );
 }
 
 #[test]

@@ -21,7 +21,7 @@ fn reference_steps(rec: &pdr::Recording, o: &Options) -> Vec<pdr::steps::Step> {
     let l = &s.length;
     let terms = l
         .model
-        .terms(&steps, rec.meta.person_height_m.or(l.height_m))
+        .terms(&steps, rec.meta.person_height_m.or(l.height_m), l.alpha)
         .unwrap();
     for (st, g) in steps.iter_mut().zip(terms) {
         st.length_m = g.map(|g| l.k * g);

@@ -33,6 +33,9 @@ pub struct DistRow {
     pub path: String,
     pub carrying_mode: Option<String>,
     pub person: Option<String>,
+    /// The walking speed the recording states (SLE: slow, normal, fast).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walking_speed: Option<String>,
     pub steps: usize,
     #[serde(flatten)]
     pub score: DistanceScore,
@@ -67,6 +70,7 @@ pub fn score_recording(
         path: rec.source.display().to_string(),
         carrying_mode: rec.meta.carrying_mode.clone(),
         person,
+        walking_speed: rec.meta.extra.get("walking_speed").cloned(),
         steps: st.len(),
         score: score(est, truth),
     })
@@ -81,19 +85,41 @@ fn abs_stats(rows: &[&DistRow]) -> Stats {
     )
 }
 
-/// `{summary, per_carrying_mode}` for JSON.
+fn signed_mean(rows: &[&DistRow]) -> f64 {
+    super::mean(rows.iter().map(|r| r.score.error_pct))
+}
+
+/// The walks grouped by their stated walking speed (none when no walk states one).
+fn by_speed(rows: &[DistRow]) -> BTreeMap<String, Vec<&DistRow>> {
+    if rows.iter().all(|r| r.walking_speed.is_none()) {
+        return BTreeMap::new();
+    }
+    super::by_carrying_mode(rows, |r| r.walking_speed.as_deref())
+}
+
+/// `{summary, per_carrying_mode, per_walking_speed}` for JSON (the last only when the walks
+/// state their speed: a model that does not follow speed shows as a trend of the signed
+/// error).
 pub fn summary_json(rows: &[DistRow]) -> serde_json::Value {
     let all: Vec<&DistRow> = rows.iter().collect();
     let modes = super::by_carrying_mode(rows, |r| r.carrying_mode.as_deref());
+    let group = |g: &BTreeMap<String, Vec<&DistRow>>| {
+        g.iter()
+            .map(|(k, v)| {
+                (
+                    k.clone(),
+                    serde_json::json!({"abs_error_pct": abs_stats(v), "mean_signed_error_pct": signed_mean(v)}),
+                )
+            })
+            .collect::<BTreeMap<_, _>>()
+    };
     serde_json::json!({
         "summary": {
             "abs_error_pct": abs_stats(&all),
-            "mean_signed_error_pct": super::mean(all.iter().map(|r| r.score.error_pct)),
+            "mean_signed_error_pct": signed_mean(&all),
         },
-        "per_carrying_mode": modes
-            .iter()
-            .map(|(k, v)| (k.clone(), serde_json::json!({"abs_error_pct": abs_stats(v)})))
-            .collect::<BTreeMap<_, _>>(),
+        "per_carrying_mode": group(&modes),
+        "per_walking_speed": group(&by_speed(rows)),
     })
 }
 
@@ -122,18 +148,24 @@ pub fn table(rows: &[DistRow], profile_line: &str) -> String {
     let groups = std::iter::once(("all".to_string(), all))
         .chain(super::by_carrying_mode(rows, |r| {
             r.carrying_mode.as_deref()
-        }));
+        }))
+        .chain(
+            by_speed(rows)
+                .into_iter()
+                .map(|(k, v)| (format!("{k} speed"), v)),
+        );
     for (m, v) in groups {
         let s = abs_stats(&v);
         let _ = writeln!(
             o,
-            "{:<16} {:>3} walks  |error| mean {:>5.2} %  median {:>5.2} %  p90 {:>5.2} %  max {:>5.2} %",
+            "{:<16} {:>3} walks  |error| mean {:>5.2} %  median {:>5.2} %  p90 {:>5.2} %  max {:>5.2} %  signed mean {:>+6.2} %",
             m,
             s.n,
             Num(s.mean),
             Num(s.median),
             Num(s.p90),
-            Num(s.max)
+            Num(s.max),
+            signed_mean(&v)
         );
     }
     o

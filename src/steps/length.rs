@@ -2,12 +2,17 @@
 //!
 //! - constant: `L = K`;
 //! - Tian et al. (2016): `L = K · h · √F`, h the person's height (m), F the step frequency (Hz);
+//! - power: `L = K · h · F^α`, Tian's form with the exponent fitted too. Within a walker step
+//!   length grows with cadence faster than √F (the SLE walks of one person at slow, normal
+//!   and fast speeds fit α ≈ 0.6–0.7), so a fixed √F makes slow steps too long and fast ones
+//!   too short;
 //! - Weinberg (2002): `L = K · (Amax − Amin)^¼`, the range of the acceleration magnitude
 //!   within the step (m/s²).
 //!
 //! K is fitted by least squares on the total distance of each walk (van Ingen 2020 §4-2):
 //! with `S_j = Σ_steps g(step)` the model's sum for walk j without K, minimising
-//! `Σ_j (D_j − K S_j)²` gives `K = Σ D_j S_j / Σ S_j²`.
+//! `Σ_j (D_j − K S_j)²` gives `K = Σ D_j S_j / Σ S_j²`. For the power model α is found by a
+//! golden-section search on the same residual, K in closed form at each α.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -23,6 +28,7 @@ pub enum LengthModel {
     Constant,
     Tian,
     Weinberg,
+    Power,
 }
 
 impl std::str::FromStr for LengthModel {
@@ -32,8 +38,9 @@ impl std::str::FromStr for LengthModel {
             "constant" => Ok(LengthModel::Constant),
             "tian" => Ok(LengthModel::Tian),
             "weinberg" => Ok(LengthModel::Weinberg),
+            "power" => Ok(LengthModel::Power),
             _ => Err(format!(
-                "unknown step-length model '{s}'; use constant, tian or weinberg"
+                "unknown step-length model '{s}'; use constant, tian, power or weinberg"
             )),
         }
     }
@@ -45,37 +52,51 @@ impl LengthModel {
             LengthModel::Constant => "constant",
             LengthModel::Tian => "tian",
             LengthModel::Weinberg => "weinberg",
+            LengthModel::Power => "power",
         }
     }
 
     pub fn needs_height(self) -> bool {
-        self == LengthModel::Tian
+        matches!(self, LengthModel::Tian | LengthModel::Power)
     }
 
     /// The model without K for each step. A step's length is the distance between two
     /// consecutive foot contacts, so the first step after a pause (no previous step, no
     /// frequency, no range within the step) has none: `None`. Counting it with a guessed
     /// cadence biases K fitted on short walks (one such step in 20 on a 15 m walk, 5 %).
-    pub fn terms(self, steps: &[Step], height_m: Option<f64>) -> Result<Vec<Option<f64>>> {
-        let h = match (self.needs_height(), height_m) {
-            (true, Some(h)) => crate::config::check_height(h)?,
-            (true, None) => {
-                return Err(Error::Settings(
-                    "the tian model needs the person's height in metres, and neither the settings nor the recording state it".into(),
-                ));
-            }
-            (false, _) => 1.0,
-        };
-        Ok(steps.iter().map(|s| self.term(s, h)).collect())
+    /// `alpha` is the power model's exponent (ignored by the others).
+    pub fn terms(
+        self,
+        steps: &[Step],
+        height_m: Option<f64>,
+        alpha: f64,
+    ) -> Result<Vec<Option<f64>>> {
+        let h = self.height(height_m)?;
+        Ok(steps.iter().map(|s| self.term(s, h, alpha)).collect())
     }
 
-    /// The model without K for one step; `h` the height in metres (ignored by models that
-    /// do not use it). `None` for the first step after a pause (see [`LengthModel::terms`]).
-    pub fn term(self, s: &Step, h: f64) -> Option<f64> {
+    /// The height the model uses: checked, 1 for models without one; an error when the
+    /// model needs it and it is unknown.
+    pub fn height(self, height_m: Option<f64>) -> Result<f64> {
+        match (self.needs_height(), height_m) {
+            (true, Some(h)) => crate::config::check_height(h),
+            (true, None) => Err(Error::Settings(format!(
+                "the {} model needs the person's height in metres, and neither the settings nor the recording state it",
+                self.name()
+            ))),
+            (false, _) => Ok(1.0),
+        }
+    }
+
+    /// The model without K for one step; `h` the height in metres and `alpha` the power
+    /// model's exponent (each ignored by models that do not use it). `None` for the first
+    /// step after a pause (see [`LengthModel::terms`]).
+    pub fn term(self, s: &Step, h: f64, alpha: f64) -> Option<f64> {
         let f = s.frequency_hz?;
         Some(match self {
             LengthModel::Constant => 1.0,
             LengthModel::Tian => h * f.sqrt(),
+            LengthModel::Power => h * f.powf(alpha),
             LengthModel::Weinberg => s.acc_range.max(0.0).powf(0.25),
         })
     }
@@ -87,6 +108,9 @@ pub struct Profile {
     pub model: LengthModel,
     /// The fitted constant (one for everybody).
     pub k: f64,
+    /// The power model's fitted exponent α (`L = K·h·F^α`; 0.5 is Tian's).
+    #[serde(default = "half", skip_serializing_if = "is_half")]
+    pub alpha: f64,
     /// The person's height, m, when the profile is for one person.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height_m: Option<f64>,
@@ -104,6 +128,14 @@ pub struct Profile {
     pub per_person: BTreeMap<String, f64>,
 }
 
+fn half() -> f64 {
+    0.5
+}
+
+fn is_half(a: &f64) -> bool {
+    *a == 0.5
+}
+
 impl Profile {
     pub fn load(path: &Path) -> Result<Profile> {
         crate::config::load_toml(path, "step-length profile")
@@ -111,6 +143,16 @@ impl Profile {
 
     pub fn save(&self, path: &Path) -> Result<()> {
         crate::config::save_toml(path, "pdr step-length profile (pdr fit-steps)", self)
+    }
+
+    /// "model power, K = 0.2857, alpha = 0.637": what a table says of the profile.
+    pub fn describe(&self) -> String {
+        let alpha = if self.model == LengthModel::Power {
+            format!(", alpha = {:.3}", self.alpha)
+        } else {
+            String::new()
+        };
+        format!("model {}, K = {:.4}{alpha}", self.model.name(), self.k)
     }
 
     /// K for a person: their own when the profile has one, else the global one.
@@ -128,7 +170,9 @@ impl Profile {
         height_m: Option<f64>,
         person: Option<&str>,
     ) -> Result<()> {
-        let terms = self.model.terms(steps, height_m.or(self.height_m))?;
+        let terms = self
+            .model
+            .terms(steps, height_m.or(self.height_m), self.alpha)?;
         let k = self.k_for(person);
         for (s, g) in steps.iter_mut().zip(terms) {
             s.length_m = g.map(|g| k * g);
@@ -144,29 +188,107 @@ pub struct StepLength {
     pub k: f64,
     /// Height, m (1 for models that do not use it).
     pub h: f64,
+    /// The power model's exponent.
+    pub alpha: f64,
 }
 
 impl StepLength {
     /// The step's length, m; `None` for the first step after a pause.
     pub fn of(&self, s: &Step) -> Option<f64> {
-        self.model.term(s, self.h).map(|g| self.k * g)
+        self.model.term(s, self.h, self.alpha).map(|g| self.k * g)
     }
 }
 
-/// One walk for fitting: its model sum without K, its true distance, who walked it.
+/// One walk for fitting: what the models need of its steps (those with a frequency), the
+/// walker's height (1 when unknown and not needed), its true distance, who walked it.
 #[derive(Clone, Debug)]
 pub struct FitWalk {
-    pub sum: f64,
+    /// (frequency Hz, acceleration range m/s²) of each step that has a length.
+    pub steps: Vec<(f64, f64)>,
+    pub height_m: f64,
     pub distance_m: f64,
     pub person: Option<String>,
 }
 
+impl FitWalk {
+    /// A walk from its detected steps; errors when the model needs a height and none is
+    /// known.
+    pub fn new(
+        model: LengthModel,
+        steps: &[Step],
+        height_m: Option<f64>,
+        distance_m: f64,
+        person: Option<String>,
+    ) -> Result<FitWalk> {
+        Ok(FitWalk {
+            steps: steps
+                .iter()
+                .filter_map(|s| Some((s.frequency_hz?, s.acc_range)))
+                .collect(),
+            height_m: model.height(height_m)?,
+            distance_m,
+            person,
+        })
+    }
+
+    /// The model's sum over the walk without K.
+    pub fn sum(&self, model: LengthModel, alpha: f64) -> f64 {
+        let h = self.height_m;
+        self.steps
+            .iter()
+            .map(|&(f, range)| match model {
+                LengthModel::Constant => 1.0,
+                LengthModel::Tian => h * f.sqrt(),
+                LengthModel::Power => h * f.powf(alpha),
+                LengthModel::Weinberg => range.max(0.0).powf(0.25),
+            })
+            .sum()
+    }
+}
+
 /// Least-squares K over walks (see the module docs); `None` without usable walks.
-pub fn fit_k(walks: &[&FitWalk]) -> Option<f64> {
+pub fn fit_k(walks: &[&FitWalk], model: LengthModel, alpha: f64) -> Option<f64> {
     let (num, den) = walks.iter().fold((0.0, 0.0), |(n, d), w| {
-        (n + w.distance_m * w.sum, d + w.sum * w.sum)
+        let s = w.sum(model, alpha);
+        (n + w.distance_m * s, d + s * s)
     });
     (den > 0.0).then(|| num / den)
+}
+
+/// The exponents the power model may take: a length falling with cadence, or rising faster
+/// than its square, is not walking.
+pub const ALPHA_RANGE: (f64, f64) = (0.0, 2.0);
+
+/// The power model's α minimising the residual `Σ (D − K(α)·S(α))²` (golden-section search;
+/// the residual is smooth and has one minimum over the range on real walks).
+fn fit_alpha(walks: &[&FitWalk]) -> f64 {
+    let ss = |a: f64| {
+        let k = fit_k(walks, LengthModel::Power, a).unwrap_or(0.0);
+        walks
+            .iter()
+            .map(|w| (w.distance_m - k * w.sum(LengthModel::Power, a)).powi(2))
+            .sum::<f64>()
+    };
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut lo, mut hi) = ALPHA_RANGE;
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (ss(x1), ss(x2));
+    while hi - lo > 1e-4 {
+        if f1 <= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = ss(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = ss(x2);
+        }
+    }
+    (lo + hi) / 2.0
 }
 
 /// Fits a profile: one global K, and one per person when `per_person`.
@@ -177,7 +299,13 @@ pub fn fit(
     height_m: Option<f64>,
 ) -> Result<Profile> {
     let all: Vec<&FitWalk> = walks.iter().collect();
-    let k = fit_k(&all).ok_or_else(|| Error::Settings("no walks with steps to fit K on".into()))?;
+    let alpha = if model == LengthModel::Power {
+        fit_alpha(&all)
+    } else {
+        0.5
+    };
+    let k = fit_k(&all, model, alpha)
+        .ok_or_else(|| Error::Settings("no walks with steps to fit K on".into()))?;
     let mut pp = BTreeMap::new();
     if per_person {
         let mut by: BTreeMap<&str, Vec<&FitWalk>> = BTreeMap::new();
@@ -187,7 +315,7 @@ pub fn fit(
             }
         }
         for (p, ws) in by {
-            if let Some(kp) = fit_k(&ws) {
+            if let Some(kp) = fit_k(&ws, model, alpha) {
                 pp.insert(p.to_string(), kp);
             }
         }
@@ -199,7 +327,10 @@ pub fn fit(
             .copied()
             .unwrap_or(k)
     };
-    let res: Vec<f64> = walks.iter().map(|w| kf(w) * w.sum - w.distance_m).collect();
+    let res: Vec<f64> = walks
+        .iter()
+        .map(|w| kf(w) * w.sum(model, alpha) - w.distance_m)
+        .collect();
     let rms = (res.iter().map(|r| r * r).sum::<f64>() / res.len().max(1) as f64).sqrt();
     let mape = walks
         .iter()
@@ -210,6 +341,7 @@ pub fn fit(
     Ok(Profile {
         model,
         k,
+        alpha,
         height_m,
         walks: walks.len(),
         residual_rms_m: rms,
@@ -239,24 +371,30 @@ mod tests {
             step(Some(2.25), 16.0),
             step(Some(4.0), 1.0),
         ];
-        let t = LengthModel::Tian.terms(&steps, Some(2.0)).unwrap();
+        let t = LengthModel::Tian.terms(&steps, Some(2.0), 0.5).unwrap();
         assert_eq!(t, vec![None, Some(3.0), Some(4.0)], "2·√2.25, 2·√4");
-        let w = LengthModel::Weinberg.terms(&steps, None).unwrap();
+        let p = LengthModel::Power.terms(&steps, Some(2.0), 1.5).unwrap();
+        assert_eq!(p, vec![None, Some(6.75), Some(16.0)], "2·2.25^1.5, 2·4^1.5");
+        let w = LengthModel::Weinberg.terms(&steps, None, 0.5).unwrap();
         assert_eq!(w, vec![None, Some(2.0), Some(1.0)]);
-        assert!(LengthModel::Tian.terms(&steps, None).is_err());
+        assert!(LengthModel::Tian.terms(&steps, None, 0.5).is_err());
+        let e = LengthModel::Power.terms(&steps, None, 0.7).unwrap_err();
+        assert!(e.to_string().contains("power model needs"), "{e}");
     }
 
     #[test]
     fn least_squares_recovers_k() {
-        let walks: Vec<FitWalk> = [(10.0, 'a'), (20.0, 'a'), (30.0, 'b')]
+        // Constant-model walks of 10, 20 and 30 steps: the sum is the step count.
+        let walks: Vec<FitWalk> = [(10, 'a'), (20, 'a'), (30, 'b')]
             .iter()
-            .map(|&(s, p)| FitWalk {
-                sum: s,
-                distance_m: s * if p == 'a' { 0.4 } else { 0.5 },
+            .map(|&(n, p)| FitWalk {
+                steps: vec![(2.0, 1.0); n],
+                height_m: 1.0,
+                distance_m: n as f64 * if p == 'a' { 0.4 } else { 0.5 },
                 person: Some(p.to_string()),
             })
             .collect();
-        let prof = fit(LengthModel::Tian, &walks, true, None).unwrap();
+        let prof = fit(LengthModel::Constant, &walks, true, None).unwrap();
         // Global: (4·10 + 8·20 + 15·30) / (100 + 400 + 900) = 650 / 1400.
         assert!((prof.k - 650.0 / 1400.0).abs() < 1e-12);
         assert!((prof.per_person["a"] - 0.4).abs() < 1e-12);
@@ -264,7 +402,43 @@ mod tests {
         assert!(prof.residual_rms_m < 1e-9, "per-person fit is exact here");
         let mut steps = vec![step(Some(4.0), 1.0)];
         prof.apply(&mut steps, Some(1.5), Some("b")).unwrap();
-        assert!((steps[0].length_m.unwrap() - 0.5 * 1.5 * 2.0).abs() < 1e-12);
+        assert!((steps[0].length_m.unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    /// Walks whose steps follow L = 0.3·h·F^0.8, at cadences from slow to fast and with a
+    /// cadence that varies within each walk: the power fit finds both constants, and Tian's
+    /// √F, fitted on the same walks, leaves a trend from slow to fast.
+    #[test]
+    fn the_power_fit_recovers_the_exponent_and_tian_does_not() {
+        let (k, alpha) = (0.3, 0.8);
+        let walks: Vec<FitWalk> = (0..12)
+            .map(|i| {
+                let base = 1.3 + 0.08 * i as f64;
+                let h = 1.6 + 0.02 * i as f64;
+                let steps: Vec<(f64, f64)> = (0..40)
+                    .map(|j| (base * (1.0 + 0.05 * ((j % 5) as f64 - 2.0)), 1.0))
+                    .collect();
+                let d = steps.iter().map(|&(f, _)| k * h * f.powf(alpha)).sum();
+                FitWalk {
+                    steps,
+                    height_m: h,
+                    distance_m: d,
+                    person: None,
+                }
+            })
+            .collect();
+        let p = fit(LengthModel::Power, &walks, false, None).unwrap();
+        assert!((p.alpha - alpha).abs() < 1e-3, "alpha {}", p.alpha);
+        assert!((p.k - k).abs() < 1e-3, "K {}", p.k);
+        assert!(p.mean_abs_error_pct < 0.01, "{}", p.mean_abs_error_pct);
+        assert!(p.describe().contains("alpha = 0.800"), "{}", p.describe());
+        let t = fit(LengthModel::Tian, &walks, false, None).unwrap();
+        let err = |w: &FitWalk| t.k * w.sum(LengthModel::Tian, 0.5) / w.distance_m - 1.0;
+        let (slow, fast) = (err(&walks[0]), err(&walks[11]));
+        assert!(
+            slow > 0.03 && fast < -0.03,
+            "Tian: slow {slow:+.3}, fast {fast:+.3}"
+        );
     }
 
     #[test]
@@ -272,8 +446,9 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("p.toml");
         let prof = Profile {
-            model: LengthModel::Weinberg,
+            model: LengthModel::Power,
             k: 0.47,
+            alpha: 0.7,
             height_m: Some(1.8),
             walks: 3,
             residual_rms_m: 0.1,

@@ -62,10 +62,9 @@ fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
             ""
         };
         let line = format!(
-            "profile {} (model {}, K = {:.4}{per_person})",
+            "profile {} ({}{per_person})",
             a.profile.display(),
-            profile.model.name(),
-            profile.k,
+            profile.describe(),
         );
         print!("{}", distance::table(&rows, &line));
     }

@@ -1,4 +1,4 @@
-//! `pdr fit-steps FILES... --model tian|weinberg [--per-person] -o profile.toml`
+//! `pdr fit-steps FILES... --model tian|power|weinberg [--per-person] -o profile.toml`
 
 use std::path::PathBuf;
 
@@ -12,7 +12,7 @@ use pdr::steps::length::{FitWalk, fit};
 #[command(
     after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk walk2 --model tian -o tian.toml\n  pdr fit-steps walk walk2 --model weinberg --json\n\n\
 Fits K by least squares on the total distance of each walk (recordings must carry their true \
-walked distance, and the person's height for tian)."
+walked distance, and the person's height for tian and power); power fits its exponent α too."
 )]
 pub struct Args {
     /// Walks of known length, or folders to search for them.
@@ -20,7 +20,7 @@ pub struct Args {
     pub paths: Vec<PathBuf>,
     #[arg(long, default_value = "auto", value_name = "NAME")]
     pub format: crate::InputFormat,
-    /// constant, tian (K·h·√F) or weinberg (K·(Amax−Amin)^¼).
+    /// constant, tian (K·h·√F), power (K·h·F^α, α fitted too) or weinberg (K·(Amax−Amin)^¼).
     #[arg(long, default_value = "tian")]
     pub model: LengthModel,
     /// Also fit one K per person (by the recording's `person` metadata).
@@ -64,15 +64,14 @@ pub fn run(a: Args) -> u8 {
                 .distance_m
                 .ok_or_else(|| pdr::Error::no_truth(p, "has no true walked distance to fit on"))?;
             let steps = pdr::steps::detect_steps(&rec, &settings)?;
-            let terms = a
-                .model
-                .terms(&steps, rec.meta.person_height_m.or(a.height))
-                .map_err(|e| pdr::Error::invalid(p, e.to_string()))?;
-            Ok(FitWalk {
-                sum: terms.iter().flatten().sum(),
-                distance_m: d,
-                person: rec.meta.extra.get("person").cloned(),
-            })
+            FitWalk::new(
+                a.model,
+                &steps,
+                rec.meta.person_height_m.or(a.height),
+                d,
+                rec.meta.extra.get("person").cloned(),
+            )
+            .map_err(|e| pdr::Error::invalid(p, e.to_string()))
         })
         .collect();
     let (walks, failures) = crate::batch::partition(&paths, results);
@@ -87,12 +86,7 @@ pub fn run(a: Args) -> u8 {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&profile).expect("json"));
     } else {
-        println!(
-            "model {}  K = {:.4}  on {} walks",
-            profile.model.name(),
-            profile.k,
-            profile.walks
-        );
+        println!("{}  on {} walks", profile.describe(), profile.walks);
         println!(
             "fit residual: rms {:.2} m, mean |error| {:.2} %",
             profile.residual_rms_m, profile.mean_abs_error_pct
