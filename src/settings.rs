@@ -299,6 +299,9 @@ pub fn check_steps(s: &DetectorSettings) -> Result<()> {
         ("steps.hold_s", s.hold_s, 0.0, 60.0),
         ("steps.burst_steps", s.burst_steps as f64, 0.0, 100.0),
         ("steps.burst_ratio", s.burst_ratio, 1.0, 10.0),
+        ("steps.handling_window_s", s.handling_window_s, 0.2, 10.0),
+        ("steps.handling_rate2", s.handling_rate2, 0.0, 50.0),
+        ("steps.handling_rate3", s.handling_rate3, 0.0, 50.0),
     ] {
         range(k, v, lo, hi)?;
     }

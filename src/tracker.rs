@@ -418,6 +418,11 @@ impl Tracker {
             self.t0 = Some(t);
         }
         let mut x = [v[0], v[1], v[2]];
+        if k == GYRO {
+            // Raw, as batch `detect_steps` has it: the gate's thresholds are rad/s, a bias
+            // is hundredths.
+            self.detector.push_gyro(t, x);
+        }
         if k < 3
             && let Some(c) = &self.calib[k]
         {

@@ -88,3 +88,47 @@ fn the_ipin_trials_read_and_evaluate() {
         .unwrap();
     assert!(ipin < 12.0, "IPIN score {ipin}");
 }
+
+/// The handling phase: every logfile opens with ~35 s of figure-eight calibration waving,
+/// then standing, before the first POSI. The gyroscope's handling gate keeps about half of
+/// its peaks from counting as steps (measured: 1002 → 496 over the 25 logfiles; the
+/// walks after the first POSI lose none: 3826 steps either way).
+#[test]
+#[ignore = "needs the data sets: ../shared/data/ipin2023"]
+fn the_calibration_waving_is_mostly_not_steps() {
+    let dir = common::data().join("ipin2023/trials");
+    let paths = pdr::io::find_recordings(std::slice::from_ref(&dir)).unwrap();
+    let on = pdr::steps::DetectorSettings::default();
+    let off = pdr::steps::DetectorSettings {
+        handling_rate2: 0.0,
+        handling_rate3: 0.0,
+        ..on.clone()
+    };
+    let (mut before, mut walk) = ([0usize; 2], [0usize; 2]);
+    for p in &paths {
+        let rec = pdr::io::read(p, None).unwrap();
+        let t0 = rec.truth.waypoints.as_ref().unwrap()[0].t;
+        for (i, s) in [&on, &off].into_iter().enumerate() {
+            let steps = pdr::steps::detect_steps(&rec, s).unwrap();
+            before[i] += steps.iter().filter(|s| s.t < t0).count();
+            walk[i] += steps.iter().filter(|s| s.t >= t0).count();
+        }
+    }
+    assert!(
+        before[1] > 800,
+        "ungated: {} steps before the walks",
+        before[1]
+    );
+    assert!(
+        (before[0] as f64) < 0.6 * before[1] as f64,
+        "gated {} of {} steps before the walks",
+        before[0],
+        before[1]
+    );
+    assert!(
+        walk[0] as f64 >= 0.998 * walk[1] as f64,
+        "the walks keep their steps: {} of {}",
+        walk[0],
+        walk[1]
+    );
+}

@@ -20,6 +20,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
+use super::handling::HandlingGate;
 use super::periodic::Periodic;
 use super::salvi::Salvi;
 use crate::error::{Error, Result};
@@ -103,6 +104,15 @@ pub struct DetectorSettings {
     /// peak window later (its window trails: at the first step after standing it has not
     /// seen the step yet).
     pub walk_lookahead: bool,
+    /// Handling gate (with a gyroscope): the window before a step whose rotation is
+    /// measured, s.
+    pub handling_window_s: f64,
+    /// Handling gate: a step does not count when the RMS rotation rate about the second
+    /// principal axis over the window exceeds this, rad/s (waving turns the phone about
+    /// changing axes, walking about one; 0 = off).
+    pub handling_rate2: f64,
+    /// Handling gate: the same for the third principal axis, rad/s (0 = off).
+    pub handling_rate3: f64,
 }
 
 impl Default for DetectorSettings {
@@ -115,6 +125,11 @@ impl Default for DetectorSettings {
             // delay (0.18 s at 3 Hz): impact peaks are sharper than a sinusoid. Measured on
             // the Oxford foot-switch data: median offset −0.08 s with the group delay.
             instant_shift_s: Some(0.10),
+            // Above what real walks reach (the 115 sp-sw-har pocket walks with their 180°
+            // turns lose 3 of 2096 steps, the Inria walks none), below the medians of the
+            // IPIN calibration waving (2.9 and 1.9 rad/s): half its false steps go.
+            handling_rate2: 2.6,
+            handling_rate3: 1.5,
             ..Self::thesis()
         }
     }
@@ -150,6 +165,9 @@ impl DetectorSettings {
             burst_steps: 0,
             burst_ratio: 1.2,
             walk_lookahead: false,
+            handling_window_s: 2.0,
+            handling_rate2: 0.0,
+            handling_rate3: 0.0,
         }
     }
 
@@ -287,6 +305,8 @@ pub struct StepDetector {
     last_step: Option<f64>,
     /// Filtered magnitude since the last step, for the per-step range.
     segment: VecDeque<(f64, f64)>,
+    gate: HandlingGate,
+    handled: usize,
     trace: Option<Trace>,
 }
 
@@ -318,6 +338,12 @@ impl StepDetector {
             peaks: Vec::with_capacity(2),
             last_step: None,
             segment: VecDeque::new(),
+            gate: HandlingGate::new(
+                settings.handling_window_s,
+                settings.handling_rate2,
+                settings.handling_rate3,
+            ),
+            handled: 0,
             trace: None,
             s: settings,
         })
@@ -338,6 +364,18 @@ impl StepDetector {
 
     pub fn settings(&self) -> &DetectorSettings {
         &self.s
+    }
+
+    /// Feeds one gyroscope sample (rad/s) for the handling gate; push them in time order
+    /// with the accelerometer's (a gyroscope sample at the same time first). Without any,
+    /// every step counts.
+    pub fn push_gyro(&mut self, t: f64, w: [f64; 3]) {
+        self.gate.push(t, w);
+    }
+
+    /// How many peaks the handling gate refused so far.
+    pub fn handled(&self) -> usize {
+        self.handled
     }
 
     /// Feeds one accelerometer sample (m/s², with gravity); appends confirmed steps to `out`.
@@ -421,6 +459,12 @@ impl StepDetector {
         while self.segment.front().is_some_and(|f| f.0 <= t) {
             self.segment.pop_front();
         }
+        if self.gate.handling(t - self.shift_s) {
+            // Not a step: the next one's interval runs from the last real step (after a
+            // long handling, a pause: no frequency).
+            self.handled += 1;
+            return;
+        }
         let frequency_hz = match self.last_step {
             Some(l) if t - l <= self.s.max_interval_s && t > l => Some(1.0 / (t - l)),
             _ => None,
@@ -436,16 +480,37 @@ impl StepDetector {
     }
 }
 
-/// Batch helper: runs the detector over the recording's accelerometer stream.
+/// Batch helper: runs the detector over the recording's accelerometer stream, with its
+/// gyroscope (raw) for the handling gate when it has one.
 pub fn detect_steps(rec: &Recording, settings: &DetectorSettings) -> Result<Vec<Step>> {
     let acc = rec.require(SensorKind::Accelerometer)?;
-    detect_in_stream(acc, settings)
+    detect_with_gyro(acc, rec.stream(SensorKind::Gyroscope), settings)
 }
 
+/// The detector over an accelerometer stream alone (no handling gate).
 pub fn detect_in_stream(acc: &Stream, settings: &DetectorSettings) -> Result<Vec<Step>> {
+    detect_with_gyro(acc, None, settings)
+}
+
+/// The detector over an accelerometer stream and, for the handling gate, a gyroscope
+/// stream, merged in time order (a gyroscope sample first at equal times, as the streaming
+/// tracker does).
+pub fn detect_with_gyro(
+    acc: &Stream,
+    gyro: Option<&Stream>,
+    settings: &DetectorSettings,
+) -> Result<Vec<Step>> {
     let mut d = StepDetector::new(settings.clone())?;
     let mut out = Vec::new();
+    let mut j = 0;
     for i in 0..acc.len() {
+        if let Some(g) = gyro {
+            while j < g.len() && g.t[j] <= acc.t[i] {
+                let r = g.row(j);
+                d.push_gyro(g.t[j], [r[0], r[1], r[2]]);
+                j += 1;
+            }
+        }
         let r = acc.row(i);
         d.push(acc.t[i], [r[0], r[1], r[2]], &mut out);
     }
@@ -514,6 +579,54 @@ mod tests {
 
     fn times(steps: &[Step]) -> Vec<f64> {
         steps.iter().map(|s| s.t).collect()
+    }
+
+    /// 20 s of waving (the same impact rhythm as walking, the phone turned about changing
+    /// axes at 3–4 rad/s), then 20 s of walking with a leg's swing about one axis: the gate
+    /// drops the waving's peaks, keeps the walk, and the walk's first step has no
+    /// frequency (the waving is not a step before it).
+    #[test]
+    fn the_handling_gate_drops_waving_and_keeps_the_walk() {
+        let truth = steady(1.0, 41.0, 1.8);
+        let acc = walker(&truth, 42.0, 100.0, None, 3);
+        let tau = std::f64::consts::TAU;
+        let mut gyro = Stream::xyz(SensorKind::Gyroscope);
+        for i in 0..42 * 100 {
+            let t = i as f64 / 100.0;
+            let w = if t < 21.0 {
+                let (a, b) = ((tau * 0.9 * t).sin(), (tau * 1.3 * t).cos());
+                [4.0 * a, 3.5 * b, 3.0 * (tau * 1.7 * t).sin()]
+            } else {
+                [2.5 * (tau * 0.9 * t).sin(), 0.2, 0.1]
+            };
+            gyro.push(t, &w);
+        }
+        let s = DetectorSettings::default();
+        let all = detect_in_stream(&acc, &s).unwrap();
+        let gated = detect_with_gyro(&acc, Some(&gyro), &s).unwrap();
+        let waving = gated.iter().filter(|s| s.t < 21.0).count();
+        let walking: Vec<&Step> = gated.iter().filter(|s| s.t >= 21.0).collect();
+        let truth_walk = truth.iter().filter(|&&t| t >= 21.0).count();
+        assert!(waving <= 3, "{waving} steps while waving");
+        assert!(
+            all.iter().filter(|s| s.t < 21.0).count() > 30,
+            "without the gyroscope the waving's peaks are steps"
+        );
+        assert!(
+            (walking.len() as i64 - truth_walk as i64).abs() <= 2,
+            "{} of {truth_walk} walking steps",
+            walking.len()
+        );
+        assert!(walking[0].frequency_hz.is_none() || waving > 0);
+        let off = DetectorSettings {
+            handling_rate2: 0.0,
+            handling_rate3: 0.0,
+            ..s
+        };
+        assert_eq!(
+            detect_with_gyro(&acc, Some(&gyro), &off).unwrap().len(),
+            all.len()
+        );
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Steps: streaming detection ([`detector`], with the peak pickers [`salvi`] and
-//! [`periodic`]) and step-length models ([`length`]).
+//! [`periodic`] and the gyroscope's [`handling`] gate) and step-length models ([`length`]).
 
 pub mod detector;
+pub mod handling;
 pub mod heading;
 pub mod length;
 pub mod periodic;
