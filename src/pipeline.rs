@@ -134,26 +134,33 @@ impl StepsAndHeadings {
         dead_reckon(start, t0, &self.steps)
     }
 
-    /// [`Self::dead_reckon`] from a resolved start: with relative headings (six-axis) and a
-    /// start heading, the path is turned so that it leaves in that direction.
+    /// [`Self::dead_reckon`] from a resolved start: with a start heading, the path is turned
+    /// so that it leaves in that direction (relative six-axis headings and absolute nine-axis
+    /// ones alike: the given heading wins over the magnetometer's).
     pub fn dead_reckon_from(&self, start: &ResolvedStart) -> Vec<Pose> {
-        let crate::filter::Start::Pose(_, h) = start.filter else {
+        let Some(turn) = self.start_turn(start) else {
             return self.dead_reckon(start.point, start.t0);
         };
-        if !self.relative_heading {
-            return self.dead_reckon(start.point, start.t0);
-        }
-        // The first heading, as the filter and the tracker take it.
-        let first = self.steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
         let turned: Vec<Step> = self
             .steps
             .iter()
             .map(|s| Step {
-                heading: s.heading.map(|x| x + h - first),
+                heading: s.heading.map(|x| x + turn),
                 ..*s
             })
             .collect();
         dead_reckon(start.point, start.t0, &turned)
+    }
+
+    /// The turn [`Self::dead_reckon_from`] gives the path, rad: the start heading less the
+    /// first measured one (as the filter and the tracker take it); `None` without a start
+    /// heading.
+    pub fn start_turn(&self, start: &ResolvedStart) -> Option<f64> {
+        let crate::filter::Start::Pose(_, h) = start.filter else {
+            return None;
+        };
+        let first = self.steps.iter().find_map(|s| s.heading).unwrap_or(0.0);
+        Some(h - first)
     }
 
     /// The map-aided particle filter over these steps: its estimate after each step and,
@@ -572,6 +579,13 @@ impl TrackRun {
     /// The floor track, then the filter's notes: walls passed and re-seeds.
     pub fn notes(&self) -> Vec<String> {
         let mut out: Vec<String> = self.declination_note.iter().cloned().collect();
+        if let (false, Some(turn), crate::filter::Start::Pose(_, h)) = (
+            self.sh.relative_heading,
+            self.sh.start_turn(&self.start),
+            self.start.filter,
+        ) {
+            out.push(crate::tracker::start_heading_note(h, turn));
+        }
         if let Some(f) = &self.filter {
             out.extend(
                 f.summary

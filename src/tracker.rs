@@ -510,10 +510,13 @@ impl Tracker {
             Some(r) => (r.point, r.filter),
             None => ([0.0, 0.0], Start::Point([0.0, 0.0])),
         };
-        if let Start::Pose(_, h) = filter_start
-            && self.relative_heading()
-        {
+        if let Start::Pose(_, h) = filter_start {
+            // A given start heading wins: a relative (six-axis) path is turned to it, and
+            // so is an absolute one (the magnetometer indoors is the less reliable).
             self.shs_offset = h - first_heading;
+            if !self.relative_heading() {
+                self.notes.push(start_heading_note(h, self.shs_offset));
+            }
         }
         self.shs = [point[0], point[1], first_heading + self.shs_offset];
         out.push(Update::DeadReckoned(Pose::new(
@@ -597,4 +600,13 @@ impl Tracker {
             out.extend(f.take_smoothed().into_iter().map(Update::Smoothed));
         }
     }
+}
+
+/// What a given start heading did to an absolute (nine-axis) dead-reckoned path.
+pub(crate) fn start_heading_note(heading: f64, turn: f64) -> String {
+    format!(
+        "start heading {:.1}° given: the dead-reckoned path is turned by {:+.1}° from the magnetometer's",
+        heading.to_degrees(),
+        crate::math::wrap(turn).to_degrees()
+    )
 }

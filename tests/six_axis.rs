@@ -54,6 +54,22 @@ fn a_walk_without_its_magnetometer_goes_through_every_command() {
     let expect = 90.0 - nine[0][3];
     let d = (turned - expect + 540.0).rem_euclid(360.0) - 180.0;
     assert!(d.abs() < 10.0, "turned {turned}°, expected {expect}°");
+    // With the magnetometer a given start heading wins too: the nine-axis path is the
+    // six-axis one (same turn), and the tracker says by how much it turned it.
+    let r = pdr(&["track", w, "--no-map", "--start", "0,0,90"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("start heading 90.0° given"),
+        "{}",
+        r.stderr
+    );
+    let nine_turned = common::csv_rows(&r.stdout);
+    assert_eq!(nine_turned[0][3], 90.0, "{:?}", nine_turned[0]);
+    let d = (bearing(&nine_turned) - bearing(&nine) - expect + 540.0).rem_euclid(360.0) - 180.0;
+    assert!(
+        d.abs() < 1.0,
+        "nine-axis turned by {d}° off the start heading"
+    );
     // An unknown sensor name is a usage error that lists the names.
     let r = pdr(&["steps", w, "--ignore-sensor", "compass"]);
     assert_eq!(r.code, 2);

@@ -19,7 +19,8 @@ type Place = (
 pub struct TrackOpts {
     /// Start: `first-waypoint` (the recording's first ground-truth position, nothing else
     /// from the truth), `x,y` in the map's metres, `x,y,heading` (heading in degrees
-    /// clockwise from the map's north), or `anywhere` (particles over the whole map: global
+    /// clockwise from the map's north; the dead-reckoned path leaves in it, turned from the
+    /// magnetometer's if there is one), or `anywhere` (particles over the whole map: global
     /// localisation; needs --map and many particles, and the SHS then starts at the first
     /// waypoint, or 0,0 without one).
     #[arg(
