@@ -36,6 +36,12 @@ pub fn read(dir: &Path) -> Result<Recording> {
         rec.notes
             .extend(w.notes.into_iter().map(|n| format!("watch: {n}")));
     }
+    read_truth(dir, &mut rec)?;
+    Ok(rec)
+}
+
+/// The folder's ground truth (`truth_*.csv`) into `rec`.
+pub fn read_truth(dir: &Path, rec: &mut Recording) -> Result<()> {
     if let Some(steps) = super::text::find_in(dir, "truth_steps.csv") {
         let t = Table::read(&steps)?;
         let c = t.need("t", "t")?;
@@ -93,5 +99,5 @@ pub fn read(dir: &Path) -> Result<Recording> {
         let (events, _) = super::events_log::read_csv(&ev)?;
         rec.truth.events = Some(events);
     }
-    Ok(rec)
+    Ok(())
 }

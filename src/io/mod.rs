@@ -31,6 +31,7 @@ pub mod sensorlog;
 pub mod sensorlogger;
 pub mod sle;
 pub mod spswhar;
+pub mod stream;
 pub(crate) mod table;
 pub(crate) mod text;
 pub mod trajectory;

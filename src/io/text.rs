@@ -207,6 +207,79 @@ pub fn lines(data: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
     })
 }
 
+/// Lines from a reader, one at a time with bounded memory (the streaming readers'): the
+/// line number from 1 and the line without its `\n` (and `\r`). A read error (truncated
+/// gzip) is a parse error at the line it stops.
+pub struct LineReader<R> {
+    path: std::path::PathBuf,
+    input: R,
+    buf: Vec<u8>,
+    n: usize,
+}
+
+impl<R: std::io::BufRead> LineReader<R> {
+    pub fn new(path: &Path, input: R) -> Self {
+        LineReader {
+            path: path.to_path_buf(),
+            input,
+            buf: Vec::with_capacity(256),
+            n: 0,
+        }
+    }
+
+    pub fn next_line(&mut self) -> Result<Option<(usize, &[u8])>> {
+        self.buf.clear();
+        let got = self.input.read_until(b'\n', &mut self.buf).map_err(|e| {
+            Error::parse(
+                &self.path,
+                self.n + 1,
+                format!("the gzip data is truncated or corrupt ({e}); the text stops here"),
+            )
+        })?;
+        if got == 0 {
+            return Ok(None);
+        }
+        self.n += 1;
+        let mut line = &self.buf[..];
+        if let [rest @ .., b'\n'] = line {
+            line = rest;
+        }
+        if let [rest @ .., b'\r'] = line {
+            line = rest;
+        }
+        if self.n == 1 && line.starts_with(BOM) {
+            line = &line[BOM.len()..];
+        }
+        Ok(Some((self.n, line)))
+    }
+}
+
+/// A text file's lines, read as they are needed (gzip decompressed on the way): for
+/// readers that stream. An empty file is an error as for [`load`].
+pub fn open_lines(path: &Path) -> Result<LineReader<Box<dyn std::io::BufRead + Send>>> {
+    let mut f = std::io::BufReader::with_capacity(
+        1 << 16,
+        std::fs::File::open(path).map_err(|e| Error::io(path, e))?,
+    );
+    let head = std::io::BufRead::fill_buf(&mut f).map_err(|e| Error::io(path, e))?;
+    if head.is_empty() {
+        return Err(Error::parse(
+            path,
+            1,
+            "expected data, found an empty file (0 bytes)",
+        ));
+    }
+    let input: Box<dyn std::io::BufRead + Send> = if head.starts_with(&[0x1f, 0x8b]) {
+        Box::new(std::io::BufReader::with_capacity(
+            1 << 16,
+            flate2::read::MultiGzDecoder::new(f),
+        ))
+    } else {
+        Box::new(f)
+    };
+    Ok(LineReader::new(path, input))
+}
+
 /// Each line of `data` split into fields in one scan for separators and newlines together
 /// (fields are short: one search per field beats a line search and then a field search):
 /// `f(line number from 1, the line, its fields)`. `seps` are the field separators (one or

@@ -492,6 +492,43 @@ pub fn detect_in_stream(acc: &Stream, settings: &DetectorSettings) -> Result<Vec
     detect_with_gyro(acc, None, settings)
 }
 
+/// The detector over samples read as they come ([`crate::io::stream`]): the same steps
+/// as [`detect_steps`] on the whole recording, in memory that does not grow with it.
+/// `kinds` are the sensors the source gives (a gyroscope among them is waited for).
+pub fn detect_streamed(
+    source: &mut dyn crate::io::stream::SampleSource,
+    kinds: &[SensorKind],
+    settings: &DetectorSettings,
+) -> Result<Vec<Step>> {
+    use crate::io::stream::{MAX_WAIT_S, TimeMerge};
+    let mut d = StepDetector::new(settings.clone())?;
+    // The gyroscope first at equal times, as detect_with_gyro has it.
+    let merged: Vec<SensorKind> = [SensorKind::Gyroscope, SensorKind::Accelerometer]
+        .into_iter()
+        .filter(|k| kinds.contains(k))
+        .collect();
+    let mut merge = TimeMerge::new(&merged, MAX_WAIT_S);
+    let (mut row, mut out) = (Vec::new(), Vec::new());
+    loop {
+        row.clear();
+        let more = source.next_row(&mut row)?;
+        for s in row.drain(..) {
+            merge.push(s);
+        }
+        while let Some(s) = merge.pop(!more) {
+            match s.kind {
+                SensorKind::Gyroscope => d.push_gyro(s.t, s.xyz()),
+                _ => d.push(s.t, s.xyz(), &mut out),
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    d.finish(&mut out);
+    Ok(out)
+}
+
 /// The detector over an accelerometer stream and, for the handling gate, a gyroscope
 /// stream, merged in time order (a gyroscope sample first at equal times, as the streaming
 /// tracker does).

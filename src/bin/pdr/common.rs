@@ -27,6 +27,20 @@ pub fn read(path: &Path, format: Option<pdr::Format>) -> Result<Recording, Error
     as_asked(pdr::io::read(path, format)?)
 }
 
+/// The recording opened for streaming the samples of `kinds` (memory that does not grow
+/// with it), when its format can stream and no `--ignore-sensor` or `--device` asks for
+/// another view of it; else `None` (read it whole with [`read`]).
+pub fn open_samples(
+    path: &Path,
+    format: Option<pdr::Format>,
+    kinds: &[pdr::SensorKind],
+) -> Result<Option<pdr::io::stream::Streamed>, Error> {
+    if IGNORED.get().is_some_and(|k| !k.is_empty()) || ONLY.get().is_some_and(|o| o.is_some()) {
+        return Ok(None);
+    }
+    pdr::io::stream::open(path, format, kinds)
+}
+
 /// A recording as `--ignore-sensor` and `--device` ask for it.
 pub fn as_asked(mut rec: Recording) -> Result<Recording, Error> {
     let path = rec.source.clone();

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use pdr::steps::detector::detect_streamed;
 use pdr::steps::{Profile, detect_steps};
 
 #[derive(clap::Args)]
@@ -39,8 +40,18 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let settings = a.step.load()?;
-    let rec = crate::common::read(&a.path, a.format.0)?;
-    let mut steps = detect_steps(&rec, &settings)?;
+    let kinds = [pdr::SensorKind::Accelerometer, pdr::SensorKind::Gyroscope];
+    let (rec, mut steps) = match crate::common::open_samples(&a.path, a.format.0, &kinds)? {
+        Some(mut s) => {
+            let steps = detect_streamed(s.source.as_mut(), &s.kinds, &settings)?;
+            (s.rec, steps)
+        }
+        None => {
+            let rec = crate::common::read(&a.path, a.format.0)?;
+            let steps = detect_steps(&rec, &settings)?;
+            (rec, steps)
+        }
+    };
     if let Some(p) = &a.profile {
         let prof = Profile::load(p)?;
         let person = rec.meta.extra.get("person").map(String::as_str);

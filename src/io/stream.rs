@@ -1,0 +1,208 @@
+//! Recordings read sample by sample, with memory that does not grow with the recording:
+//! what the commands that can stream (`pdr steps`, `pdr track --no-map`) read.
+//!
+//! [`open`] reads the small parts first (metadata, notes, ground truth) into a
+//! [`Recording`] without samples, then hands out the samples of the sensors asked for, row
+//! by row in file order. Formats with a streaming reader: pdr's CSV and pdr's recording
+//! folder (its `phone.csv`; the watch is not read). Others return `None`: read them whole
+//! with [`super::read`].
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::io::Format;
+use crate::recording::{Recording, SensorKind};
+
+/// How long a merge waits for a silent sensor, s (a recording may lack samples for a
+/// while): as the streaming tracker does.
+pub const MAX_WAIT_S: f64 = 2.0;
+
+/// One sensor sample, in pdr's units; `v[..n]` are its values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub kind: SensorKind,
+    pub t: f64,
+    pub v: [f64; 4],
+    pub n: usize,
+}
+
+impl Sample {
+    /// The first three values (a vector sensor's axes).
+    pub fn xyz(&self) -> [f64; 3] {
+        [self.v[0], self.v[1], self.v[2]]
+    }
+}
+
+/// Where samples come from, a row (of one or several sensors) at a time.
+pub trait SampleSource: Send {
+    /// Appends the next row's samples to `out`; `false` at the end.
+    fn next_row(&mut self, out: &mut Vec<Sample>) -> Result<bool>;
+}
+
+impl<R: std::io::BufRead + Send> SampleSource for super::csv::CsvReader<R> {
+    fn next_row(&mut self, out: &mut Vec<Sample>) -> Result<bool> {
+        super::csv::CsvReader::next_row(self, &mut |kind, t, v| {
+            let mut s = Sample {
+                kind,
+                t,
+                v: [0.0; 4],
+                n: v.len(),
+            };
+            s.v[..v.len()].copy_from_slice(v);
+            out.push(s);
+        })
+    }
+}
+
+/// A recording opened for streaming: everything but the samples, and their source.
+pub struct Streamed {
+    /// Metadata, notes, ground truth and the devices (without streams).
+    pub rec: Recording,
+    /// The sensors the source gives (of those asked for).
+    pub kinds: Vec<SensorKind>,
+    pub source: Box<dyn SampleSource>,
+}
+
+/// Opens `path` for streaming the samples of `kinds` (the others are not parsed); `None`
+/// when its format has no streaming reader.
+pub fn open(path: &Path, format: Option<Format>, kinds: &[SensorKind]) -> Result<Option<Streamed>> {
+    if !(path.is_file() || path.is_dir()) {
+        return Ok(None);
+    }
+    let format = match format {
+        Some(f) => f,
+        None => super::detect::detect(path)?,
+    };
+    let (csv_path, folder) = match format {
+        Format::Csv => (path.to_path_buf(), false),
+        Format::Folder => (
+            super::text::find_in(path, "phone.csv")
+                .ok_or_else(|| Error::invalid(path, "no phone.csv (or phone.csv.gz) here"))?,
+            true,
+        ),
+        _ => return Ok(None),
+    };
+    let lines = super::text::open_lines(&csv_path)?;
+    let (mut reader, phone) = super::csv::CsvReader::new(&csv_path, lines)?;
+    reader.only(kinds);
+    let rec = if folder {
+        let mut rec = Recording::new(path, Format::Folder);
+        rec.meta = phone.meta;
+        rec.notes = phone.notes;
+        rec.devices = phone.devices;
+        if super::text::find_in(path, "watch.csv").is_some() {
+            rec.notes
+                .push("watch.csv not read (this command streams the phone alone)".into());
+        }
+        super::folder::read_truth(path, &mut rec)?;
+        rec
+    } else {
+        phone
+    };
+    Ok(Some(Streamed {
+        kinds: reader.kinds(),
+        rec,
+        source: Box::new(reader),
+    }))
+}
+
+/// Merges samples of several sensors that arrive roughly in time order into exact time
+/// order (ties go to the sensor listed first), waiting for a sensor that has no sample
+/// queued unless the others are `max_wait_s` ahead: what a batch reader's sorted streams
+/// give, with bounded memory for files whose rows interleave the sensors.
+#[derive(Debug)]
+pub struct TimeMerge {
+    kinds: Vec<SensorKind>,
+    queues: Vec<std::collections::VecDeque<Sample>>,
+    max_wait_s: f64,
+}
+
+impl TimeMerge {
+    pub fn new(kinds: &[SensorKind], max_wait_s: f64) -> Self {
+        TimeMerge {
+            kinds: kinds.to_vec(),
+            queues: kinds.iter().map(|_| Default::default()).collect(),
+            max_wait_s,
+        }
+    }
+
+    /// Queues a sample (of a sensor not listed: dropped).
+    pub fn push(&mut self, s: Sample) {
+        if let Some(i) = self.kinds.iter().position(|&k| k == s.kind) {
+            self.queues[i].push_back(s);
+        }
+    }
+
+    /// The next sample in time order, if it is known to be next; with `all` (the input has
+    /// ended) whatever is left.
+    pub fn pop(&mut self, all: bool) -> Option<Sample> {
+        let mut best: Option<(f64, usize)> = None;
+        let mut blocked = false;
+        let newest = self
+            .queues
+            .iter()
+            .filter_map(|q| q.back().map(|s| s.t))
+            .fold(f64::NEG_INFINITY, f64::max);
+        for (i, q) in self.queues.iter().enumerate() {
+            match q.front() {
+                Some(s) if best.is_none_or(|(bt, _)| s.t < bt) => best = Some((s.t, i)),
+                Some(_) => {}
+                None => blocked = true,
+            }
+        }
+        let (t, i) = best?;
+        if blocked && !all && newest - t < self.max_wait_s {
+            return None;
+        }
+        self.queues[i].pop_front()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn s(kind: SensorKind, t: f64) -> Sample {
+        Sample {
+            kind,
+            t,
+            v: [t; 4],
+            n: 3,
+        }
+    }
+
+    #[test]
+    fn the_merge_orders_by_time_and_ties_by_the_list() {
+        use SensorKind::{Accelerometer as A, Gyroscope as G};
+        let mut m = TimeMerge::new(&[G, A], 5.0);
+        let mut out = Vec::new();
+        // Rows give the accelerometer first; the gyroscope wins ties.
+        for t in [0.0, 0.01, 0.02] {
+            m.push(s(A, t));
+            m.push(s(G, t));
+            while let Some(x) = m.pop(false) {
+                out.push((x.kind, x.t));
+            }
+        }
+        while let Some(x) = m.pop(true) {
+            out.push((x.kind, x.t));
+        }
+        assert_eq!(
+            out,
+            vec![
+                (G, 0.0),
+                (A, 0.0),
+                (G, 0.01),
+                (A, 0.01),
+                (G, 0.02),
+                (A, 0.02)
+            ]
+        );
+        // A silent sensor holds the others back only up to max_wait_s.
+        let mut m = TimeMerge::new(&[G, A], 1.0);
+        m.push(s(A, 0.0));
+        assert!(m.pop(false).is_none());
+        m.push(s(A, 1.5));
+        assert_eq!(m.pop(false).map(|x| x.t), Some(0.0));
+    }
+}
