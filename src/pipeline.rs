@@ -128,6 +128,86 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
     Ok(out)
 }
 
+/// [`steps_and_headings`] over a recording read as it streams ([`crate::io::stream`]), in
+/// memory that does not grow with it: the accelerometer, gyroscope and magnetometer samples
+/// pass through the tracker and are not kept (nor is the attitude track); pressure samples
+/// are kept whole (a low rate; the floor track needs them); of the others `streamed.rec`
+/// gets the first and the last sample, their time range (where a walk may start). The same
+/// steps and headings as the batch path. Headings from pdr's attitude filter only.
+pub fn steps_and_headings_streamed(
+    streamed: &mut crate::io::stream::Streamed,
+    o: &Options,
+) -> Result<StepsAndHeadings> {
+    if o.settings.heading.source != HeadingSource::Ekf {
+        return Err(Error::Settings(
+            "streaming takes the headings from pdr's attitude filter; read the recording whole for the rotation vector".into(),
+        ));
+    }
+    let kinds = streamed.kinds.clone();
+    let mut setup = setup_for(&streamed.rec, o);
+    setup.six_axis = !kinds.contains(&SensorKind::Magnetometer);
+    let mut tracker = Tracker::new(setup)?;
+    let mut kept: Vec<Stream> = kinds
+        .iter()
+        .map(|&k| match k {
+            SensorKind::Pressure => Stream::new(k, &["p"]),
+            SensorKind::RotationVector => Stream::new(k, &["qw", "qx", "qy", "qz"]),
+            _ => Stream::xyz(k),
+        })
+        .collect();
+    let mut last: Vec<Option<crate::io::stream::Sample>> = vec![None; kinds.len()];
+    let (mut row, mut steps) = (Vec::new(), Vec::new());
+    let take = |ups: Vec<Update>, steps: &mut Vec<Step>| {
+        steps.extend(ups.into_iter().filter_map(|u| match u {
+            Update::Step(s) => Some(s),
+            _ => None,
+        }))
+    };
+    loop {
+        row.clear();
+        let more = streamed.source.next_row(&mut row)?;
+        for s in &row {
+            let Some(i) = kinds.iter().position(|&k| k == s.kind) else {
+                continue;
+            };
+            if s.kind == SensorKind::Pressure || kept[i].is_empty() {
+                kept[i].push(s.t, &s.v[..s.n]);
+            } else {
+                last[i] = Some(*s);
+            }
+            let ups = match s.kind {
+                SensorKind::Gyroscope => tracker.push_gyro(s.t, s.xyz()),
+                SensorKind::Accelerometer => tracker.push_accel(s.t, s.xyz()),
+                SensorKind::Magnetometer => tracker.push_mag(s.t, s.xyz()),
+                _ => continue,
+            };
+            take(ups, &mut steps);
+        }
+        if !more {
+            break;
+        }
+    }
+    take(tracker.finish()?, &mut steps);
+    let phone = &mut streamed.rec.devices[0];
+    for (mut k, l) in kept.into_iter().zip(last) {
+        if let Some(l) = l {
+            k.push(l.t, &l.v[..l.n]);
+        }
+        if !k.is_empty() {
+            phone.streams.push(k);
+        }
+    }
+    // The notes say which streams the attitude used, as the batch path's do.
+    let notes = attitude::run::select(&streamed.rec, &o.calibs)?.notes;
+    Ok(StepsAndHeadings {
+        steps,
+        notes,
+        attitude_t: Vec::new(),
+        attitude_q: Vec::new(),
+        relative_heading: tracker.relative_heading(),
+    })
+}
+
 impl StepsAndHeadings {
     /// The step-and-heading trajectory from `start` at `t0`.
     pub fn dead_reckon(&self, start: [f64; 2], t0: f64) -> Vec<Pose> {
@@ -439,6 +519,54 @@ pub fn track_in(
     map: Option<Arc<FloorMap>>,
     building: Option<Arc<crate::map::Building>>,
 ) -> Result<TrackRun> {
+    track_core(rec, job, map, building, None)
+}
+
+/// [`track`] without a map on a recording read as it streams ([`crate::io::stream::open`]):
+/// memory that does not grow with the recording (see [`steps_and_headings_streamed`]); the
+/// same trajectory as the batch path. Returns the recording as far as it was kept (metadata,
+/// truth, pressure, each stream's first and last sample) with the run.
+pub fn track_streamed(
+    mut streamed: crate::io::stream::Streamed,
+    job: &TrackJob,
+) -> Result<(Recording, TrackRun)> {
+    let (options, _) = options_for(&streamed.rec, job, None);
+    let sh = steps_and_headings_streamed(&mut streamed, &options)?;
+    let run = track_core(&streamed.rec, job, None, None, Some(sh))?;
+    Ok((streamed.rec, run))
+}
+
+/// The job's options for `rec`: with `--declination auto` the declination at the place on
+/// the day (and the note that says so).
+fn options_for<'a>(
+    rec: &Recording,
+    job: &'a TrackJob,
+    map: Option<&FloorMap>,
+) -> (std::borrow::Cow<'a, Options>, Option<String>) {
+    if !job.declination_auto {
+        return (std::borrow::Cow::Borrowed(&job.options), None);
+    }
+    let mut o = job.options.clone();
+    let note = match auto_declination(rec, map) {
+        Ok((d, note)) => {
+            o.settings.heading.declination_deg = d;
+            note
+        }
+        Err(why) => format!(
+            "declination auto: {why}; {}° used",
+            o.settings.heading.declination_deg
+        ),
+    };
+    (std::borrow::Cow::Owned(o), Some(note))
+}
+
+fn track_core(
+    rec: &Recording,
+    job: &TrackJob,
+    map: Option<Arc<FloorMap>>,
+    building: Option<Arc<crate::map::Building>>,
+    pre: Option<StepsAndHeadings>,
+) -> Result<TrackRun> {
     if map.is_none() && job.start == StartSpec::Anywhere {
         return Err(Error::Settings(
             "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
@@ -456,28 +584,11 @@ pub fn track_in(
         }
         warnings.extend(floor_mismatch(rec, map));
     }
-    let mut declination_note = None;
-    let auto;
-    let options = if job.declination_auto {
-        let mut o = job.options.clone();
-        match auto_declination(rec, map.as_deref()) {
-            Ok((d, note)) => {
-                o.settings.heading.declination_deg = d;
-                declination_note = Some(note);
-            }
-            Err(why) => {
-                declination_note = Some(format!(
-                    "declination auto: {why}; {}° used",
-                    o.settings.heading.declination_deg
-                ))
-            }
-        }
-        auto = o;
-        &auto
-    } else {
-        &job.options
+    let (options, declination_note) = options_for(rec, job, map.as_deref());
+    let sh = match pre {
+        Some(sh) => sh,
+        None => steps_and_headings(rec, &options)?,
     };
-    let sh = steps_and_headings(rec, options)?;
     let shs = sh.dead_reckon_from(&start);
     let events = job
         .events

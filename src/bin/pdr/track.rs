@@ -41,6 +41,26 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
+    // Without a map, events or a plot the recording streams (flat memory), where its
+    // format can.
+    if a.opts.map.is_none()
+        && a.opts.events.is_none()
+        && a.plot.is_none()
+        && job.options.settings.heading.source == pipeline::HeadingSource::Ekf
+        && let Some(streamed) = crate::common::open_samples(
+            &a.path,
+            a.format.0,
+            &[
+                pdr::SensorKind::Accelerometer,
+                pdr::SensorKind::Gyroscope,
+                pdr::SensorKind::Magnetometer,
+                pdr::SensorKind::Pressure,
+            ],
+        )?
+    {
+        let (rec, run) = pipeline::track_streamed(streamed, &job)?;
+        return finish(&a, format, &rec, None, &run);
+    }
     let rec = crate::common::read(&a.path, a.format.0)?;
     let (map, building) = a.opts.place(&rec, &MapCache::default())?;
     // Long filter runs (many particles) show how far they are, on a terminal.
@@ -69,6 +89,17 @@ fn go(a: Args) -> pdr::Result<()> {
     if let Some(pb) = bar {
         pb.finish_and_clear();
     }
+    finish(&a, format, &rec, map, &run)
+}
+
+/// Says what the run found, draws it and writes the trajectory.
+fn finish(
+    a: &Args,
+    format: OutputFormat,
+    rec: &pdr::Recording,
+    map: Option<std::sync::Arc<pdr::map::FloorMap>>,
+    run: &pipeline::TrackRun,
+) -> pdr::Result<()> {
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
@@ -79,7 +110,7 @@ fn go(a: Args) -> pdr::Result<()> {
         run.event_notes().iter().for_each(|n| eprintln!("{n}"));
     }
     if let Some(out) = &a.plot {
-        pdr::report::plot_run(out, &rec, map.as_deref(), &run)?;
+        pdr::report::plot_run(out, rec, map.as_deref(), run)?;
         eprintln!("plot written to {}", out.display());
     }
     // The map's frame when tracking on one, else the recording's own (IPIN's POSI frame).
@@ -90,7 +121,7 @@ fn go(a: Args) -> pdr::Result<()> {
     let text = trajectory_text(run.best(), format, geo.as_ref())?;
     crate::common::write_output(a.output.as_deref(), &text, "the trajectory")?;
     if a.output.as_ref().is_some_and(|p| p.as_os_str() != "-")
-        && let Some(h) = pdr::eval::track::headline(&rec, &run)
+        && let Some(h) = pdr::eval::track::headline(rec, run)
     {
         eprintln!("{h}");
     }

@@ -1,0 +1,92 @@
+//! Commands that stream (issue 16): `pdr steps` and `pdr track --no-map` read pdr's CSV and
+//! recording folders sample by sample, with memory that does not grow with the recording,
+//! and write what the batch path (the recording read whole) writes.
+
+mod common;
+use common::pdr;
+
+/// The batch path, forced: `--ignore-sensor` asks for another view of the recording, which
+/// the streaming readers do not give (a sensor the simulator does not write changes
+/// nothing else).
+const BATCH: [&str; 2] = ["--ignore-sensor", "linear_acceleration"];
+
+fn run(args: &[&str]) -> common::Run {
+    let r = pdr(args);
+    assert_eq!(r.code, 0, "pdr {args:?}: {}", r.stderr);
+    r
+}
+
+#[test]
+fn streaming_writes_what_the_batch_path_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three floors: a barometer (kept whole while streaming), a watch (not read).
+    let walk = dir.path().join("walk");
+    let w = walk.to_str().unwrap();
+    run(&[
+        "simulate",
+        "--building",
+        "--minutes",
+        "3",
+        "--seed",
+        "4",
+        "-o",
+        w,
+    ]);
+    for cmd in [&["steps", w][..], &["track", w, "--no-map"][..]] {
+        let out = |batch: bool| {
+            let o = dir.path().join(format!("{}-{batch}.csv", cmd[0]));
+            let mut a: Vec<&str> = if batch { BATCH.to_vec() } else { vec![] };
+            a.extend_from_slice(cmd);
+            a.extend(["-o", o.to_str().unwrap()]);
+            let r = run(&a);
+            (std::fs::read_to_string(&o).unwrap(), r.stderr)
+        };
+        let (streamed, notes) = out(false);
+        let (batch, batch_notes) = out(true);
+        assert!(streamed.lines().count() > 100, "{streamed}");
+        assert_eq!(streamed, batch, "pdr {cmd:?}");
+        let strip = |s: &str| {
+            s.lines()
+                .filter(|l| !l.contains(".csv"))
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        };
+        if cmd[0] == "track" {
+            assert_eq!(strip(&notes), strip(&batch_notes));
+            assert!(notes.contains("floors from the barometer"), "{notes}");
+        }
+    }
+}
+
+/// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps` and
+/// `track --no-map` in a 400 MB address space: read whole it needs 0.57 and 0.98 GB.
+/// Measured peak (resident): 19 MB and 25 MB.
+#[test]
+#[ignore = "simulates 8 hours (about 30 s and 360 MB of disk)"]
+fn eight_hours_stream_in_flat_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk = dir.path().join("day");
+    let w = walk.to_str().unwrap();
+    run(&["simulate", "--minutes", "480", "-o", w]);
+    let bin = env!("CARGO_BIN_EXE_pdr");
+    for cmd in ["steps", "track"] {
+        let out = dir.path().join(format!("{cmd}.csv"));
+        let extra = if cmd == "track" { "--no-map" } else { "" };
+        let script = format!(
+            "ulimit -v 400000 && exec '{bin}' {cmd} '{w}' {extra} -o '{}'",
+            out.display()
+        );
+        let r = std::process::Command::new("sh")
+            .args(["-c", &script])
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "{cmd} in 400 MB: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let rows = std::fs::read_to_string(&out).unwrap().lines().count();
+        // About 1.8 steps a second while walking.
+        assert!(rows > 20_000, "{cmd}: {rows} rows");
+    }
+}
