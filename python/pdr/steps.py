@@ -42,17 +42,34 @@ class StepDetector:
     def push(self, t: float, acc: Any) -> List[Step]:
         return [Step(*s) for s in self._d.push(float(t), [float(x) for x in acc])]
 
+    def push_gyro(self, t: float, gyro: Any) -> None:
+        """A gyroscope sample (rad/s) for the handling gate, in time order with ``push``."""
+        self._d.push_gyro(float(t), [float(x) for x in gyro])
+
     def finish(self) -> List[Step]:
         return [Step(*s) for s in self._d.finish()]
 
 
-def detect_steps(t: Union[Any, Recording], acc: Any = None, *, settings: Optional[Settings] = None) -> Steps:
+def detect_steps(
+    t: Union[Any, Recording],
+    acc: Any = None,
+    *,
+    gyro_t: Any = None,
+    gyro: Any = None,
+    settings: Optional[Settings] = None,
+) -> Steps:
     """The steps in accelerometer arrays (``t`` (N,) s, ``acc`` (N, 3) m/s²), or in a
-    recording (its accelerometer, as ``pdr steps`` finds them). The GIL is released."""
+    recording (its accelerometer, as ``pdr steps`` finds them). With a gyroscope
+    (``gyro_t`` (M,) s, ``gyro`` (M, 3) rad/s; a recording's own is used) the handling gate
+    drops peaks while the phone is waved or fiddled with rather than walked with. The GIL
+    is released."""
     if isinstance(t, Recording):
         return Steps(*_pdr.recording_steps(t._native, *native(settings)))
     if acc is None:
         from .errors import InvalidArray
 
         raise InvalidArray("detect_steps wants a Recording, or arrays t and acc")
-    return Steps(*_pdr.detect_steps(_vector(t, "t"), _matrix(acc, "acc", 3), *native(settings)))
+    g = (None, None)
+    if gyro_t is not None or gyro is not None:
+        g = (_vector(gyro_t, "gyro_t"), _matrix(gyro, "gyro", 3))
+    return Steps(*_pdr.detect_steps(_vector(t, "t"), _matrix(acc, "acc", 3), *native(settings), *g))

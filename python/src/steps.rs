@@ -50,6 +50,13 @@ impl StepDetector {
         self.d.push(t, a, &mut self.out);
         Ok(self.out.iter().map(tuple).collect())
     }
+    /// A gyroscope sample (t in s, rad/s) for the handling gate; push them in time order
+    /// with the accelerometer's.
+    fn push_gyro(&mut self, t: f64, gyro: Vec<f64>) -> PyResult<()> {
+        let w = sensor::<3>(pdr::SensorKind::Gyroscope, t, gyro)?;
+        self.d.push_gyro(t, w);
+        Ok(())
+    }
     /// The end of the stream: the steps still pending.
     fn finish(&mut self) -> Vec<StepTuple> {
         self.out.clear();
@@ -77,14 +84,18 @@ fn arrays<'py>(py: Python<'py>, s: &[Step]) -> StepArrays<'py> {
     )
 }
 
-/// Steps in accelerometer arrays: times, frequencies (NaN after a pause), ranges.
+/// Steps in accelerometer arrays (with a gyroscope's for the handling gate):
+/// times, frequencies (NaN after a pause), ranges.
 #[pyfunction]
+#[pyo3(signature = (t, acc, preset, overrides, gyro_t=None, gyro=None))]
 pub fn detect_steps<'py>(
     py: Python<'py>,
     t: PyReadonlyArray1<'py, f64>,
     acc: PyReadonlyArray2<'py, f64>,
     preset: &str,
     overrides: &str,
+    gyro_t: Option<PyReadonlyArray1<'py, f64>>,
+    gyro: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<StepArrays<'py>> {
     let s = resolve(preset, overrides, false).or_py()?;
     let t = times(&t, "accelerometer")?;
@@ -92,8 +103,23 @@ pub fn detect_steps<'py>(
     let mut stream = pdr::Stream::xyz(pdr::SensorKind::Accelerometer);
     stream.t = t;
     stream.data = a;
+    let gyro = match (gyro_t, gyro) {
+        (Some(gt), Some(g)) => {
+            let gt = times(&gt, "gyroscope")?;
+            let mut gs = pdr::Stream::xyz(pdr::SensorKind::Gyroscope);
+            gs.data = rows(&g, gt.len(), 3, "gyroscope")?;
+            gs.t = gt;
+            Some(gs)
+        }
+        (None, None) => None,
+        _ => {
+            return Err(crate::errors::bad_array(
+                "give the gyroscope as both gyro_t and gyro, or neither",
+            ));
+        }
+    };
     let found = py
-        .detach(|| steps::detector::detect_in_stream(&stream, &s.steps))
+        .detach(|| steps::detector::detect_with_gyro(&stream, gyro.as_ref(), &s.steps))
         .or_py()?;
     Ok(arrays(py, &found))
 }

@@ -23,6 +23,30 @@ def test_synthetic_walk_has_its_steps():
     assert np.median(steps.acc_range) > 3.0
 
 
+def test_the_gyroscope_gates_waving():
+    # A walking rhythm in |a| throughout; the phone turned about changing axes for the
+    # first 20 s (waving), about one axis after (a leg's swing).
+    t, acc = walking(seconds=40.0)
+    tau = 2 * np.pi
+    wave = np.column_stack([4 * np.sin(tau * 0.9 * t), 3.5 * np.cos(tau * 1.3 * t), 3 * np.sin(tau * 1.7 * t)])
+    swing = np.column_stack([2.5 * np.sin(tau * 0.9 * t), 0.2 + 0 * t, 0.1 + 0 * t])
+    gyro = np.where((t < 20.0)[:, None], wave, swing)
+    alone = pdr.detect_steps(t, acc)
+    gated = pdr.detect_steps(t, acc, gyro_t=t, gyro=gyro)
+    assert (alone.t < 20).sum() > 30
+    assert (gated.t < 20).sum() <= 3, gated.t
+    assert abs((gated.t >= 20).sum() - (alone.t >= 20).sum()) <= 1
+    d = pdr.StepDetector()
+    got = []
+    for ti, a, g in zip(t, acc, gyro):
+        d.push_gyro(ti, g)
+        got += d.push(ti, a)
+    got += d.finish()
+    np.testing.assert_array_equal([s.t for s in got], gated.t)
+    with pytest.raises(pdr.InvalidArray):
+        pdr.detect_steps(t, acc, gyro_t=t)
+
+
 def test_streaming_equals_batch():
     rec = pdr.read(ILC_TRACE)
     a = rec.streams["accelerometer"]
