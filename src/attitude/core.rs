@@ -30,6 +30,15 @@ const STILL_ACC_SD: f64 = 0.2;
 /// The bias estimate follows the still periods' means with this time constant, s.
 const BIAS_TAU_S: f64 = 2.0;
 
+#[derive(Clone, Debug, Default)]
+struct RunningSums {
+    w: Vector3<f64>,
+    w2: Vector3<f64>,
+    a: f64,
+    a2: f64,
+    updates: u64,
+}
+
 #[derive(Clone, Debug)]
 pub(crate) struct Core {
     pub(crate) s: EkfSettings,
@@ -47,6 +56,9 @@ pub(crate) struct Core {
     /// The last [`STILL_S`] of gyroscope samples (raw) and of |a|.
     still_gyro: VecDeque<(f64, Vector3<f64>)>,
     still_acc: VecDeque<(f64, f64)>,
+    /// Running Σw, Σw² over `still_gyro` and Σ|a|, Σ|a|² over `still_acc`: a cheap first
+    /// test that skips the exact one when the phone is clearly moving.
+    sums: RunningSums,
     /// The gyroscope bias learnt in still periods, rad/s.
     pub(crate) bias: Vector3<f64>,
 }
@@ -69,6 +81,7 @@ impl Core {
             window: None,
             still_gyro: VecDeque::new(),
             still_acc: VecDeque::new(),
+            sums: RunningSums::default(),
             bias: Vector3::zeros(),
         })
     }
@@ -78,10 +91,43 @@ impl Core {
         if !self.s.still_gyro_bias {
             return;
         }
-        self.still_acc.push_back((t, a.norm()));
+        let n = a.norm();
+        self.still_acc.push_back((t, n));
+        self.sums.a += n;
+        self.sums.a2 += n * n;
         while self.still_acc.front().is_some_and(|x| t - x.0 > STILL_S) {
-            self.still_acc.pop_front();
+            let (_, o) = self.still_acc.pop_front().expect("front");
+            self.sums.a -= o;
+            self.sums.a2 -= o * o;
         }
+    }
+
+    /// Whether the phone may be still by the running sums: `false` only when it clearly
+    /// moves (each statistic at least twice its threshold's scale), so that the exact test
+    /// decides every case near the thresholds and the result is the exact test's.
+    fn maybe_still(&mut self) -> bool {
+        let s = &mut self.sums;
+        s.updates += 1;
+        if s.updates % 4096 == 0 {
+            // Rounding in the running sums stays bounded: start them afresh now and then.
+            s.w = Vector3::zeros();
+            s.w2 = Vector3::zeros();
+            for x in &self.still_gyro {
+                s.w += x.1;
+                s.w2 += x.1.component_mul(&x.1);
+            }
+            s.a = self.still_acc.iter().map(|x| x.1).sum();
+            s.a2 = self.still_acc.iter().map(|x| x.1 * x.1).sum();
+        }
+        let n = self.still_gyro.len() as f64;
+        let na = self.still_acc.len() as f64;
+        let mean = s.w / n;
+        let var = (s.w2 / n - mean.component_mul(&mean)).max();
+        let ma = s.a / na;
+        let va = s.a2 / na - ma * ma;
+        var < 4.0 * STILL_GYRO_SD.powi(2)
+            && mean.norm() < 2.0 * STILL_MAX_BIAS
+            && va < 4.0 * STILL_ACC_SD.powi(2)
     }
 
     /// A gyroscope sample less the bias learnt so far; while the phone lies or is held
@@ -95,14 +141,20 @@ impl Core {
         let dt = self.still_gyro.back().map_or(0.0, |b| t - b.0);
         if !(0.0..MAX_GYRO_DT_S).contains(&dt) {
             self.still_gyro.clear();
+            self.sums.w = Vector3::zeros();
+            self.sums.w2 = Vector3::zeros();
         }
         self.still_gyro.push_back((t, w));
+        self.sums.w += w;
+        self.sums.w2 += w.component_mul(&w);
         while self.still_gyro.front().is_some_and(|x| t - x.0 > STILL_S) {
-            self.still_gyro.pop_front();
+            let (_, o) = self.still_gyro.pop_front().expect("front");
+            self.sums.w -= o;
+            self.sums.w2 -= o.component_mul(&o);
         }
         let span = t - self.still_gyro.front().map_or(t, |x| x.0);
         let n = self.still_gyro.len() as f64;
-        if span >= 0.9 * STILL_S && n >= 10.0 && self.still_acc.len() >= 5 {
+        if span >= 0.9 * STILL_S && n >= 10.0 && self.still_acc.len() >= 5 && self.maybe_still() {
             let mean = self.still_gyro.iter().map(|x| x.1).sum::<Vector3<f64>>() / n;
             let var = self
                 .still_gyro

@@ -295,20 +295,20 @@ impl AttitudeTrack {
         } else {
             "t,qw,qx,qy,qz\n"
         });
+        use crate::io::text::push_fixed;
         let mut row = |t: f64, q: UnitQuaternion<f64>| {
             let q = correction * q;
-            text.push_str(&format!(
-                "{t:.5},{:.6},{:.6},{:.6},{:.6}",
-                q.w, q.i, q.j, q.k
-            ));
+            push_fixed(&mut text, t, 5);
+            for v in [q.w, q.i, q.j, q.k] {
+                text.push(',');
+                push_fixed(&mut text, v, 6);
+            }
             if euler {
                 let (roll, pitch, yaw) = q.euler_angles();
-                text.push_str(&format!(
-                    ",{:.3},{:.3},{:.3}",
-                    yaw.to_degrees(),
-                    pitch.to_degrees(),
-                    roll.to_degrees()
-                ));
+                for v in [yaw, pitch, roll] {
+                    text.push(',');
+                    push_fixed(&mut text, v.to_degrees(), 3);
+                }
             }
             text.push('\n');
         };

@@ -542,8 +542,111 @@ pub fn check_plausible(rec: &crate::recording::Recording) -> Result<()> {
     Ok(())
 }
 
+/// Appends `x` with `decimals` digits after the point, exactly as `format!("{x:.decimals$}")`
+/// writes it (round half to even on the exact binary value, a `-` on negative values and
+/// on −0), without its formatting machinery: scaled to an integer when that is exact
+/// (away from a half, well inside f64's integers), else by `format!`. Output files of
+/// sensor rates are most of a command's time spent writing.
+pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
+    use std::fmt::Write;
+    const POW10: [f64; 10] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9];
+    if decimals < POW10.len() && x.is_finite() {
+        let scale = POW10[decimals];
+        // |y − |x|·scale| ≤ ½ ulp(y) < 0.001 below 1e13: a fraction 0.01 away from ½ rounds
+        // the same as the exact product.
+        let y = x.abs() * scale;
+        if y < 1e13 && (y.fract() - 0.5).abs() > 0.01 {
+            let n = y.round() as u64;
+            let p = 10u64.pow(decimals as u32);
+            let mut buf = [0u8; 40];
+            let mut i = buf.len();
+            let mut frac = n % p;
+            for _ in 0..decimals {
+                i -= 1;
+                buf[i] = b'0' + (frac % 10) as u8;
+                frac /= 10;
+            }
+            if decimals > 0 {
+                i -= 1;
+                buf[i] = b'.';
+            }
+            let mut int = n / p;
+            loop {
+                i -= 1;
+                buf[i] = b'0' + (int % 10) as u8;
+                int /= 10;
+                if int == 0 {
+                    break;
+                }
+            }
+            if x.is_sign_negative() {
+                i -= 1;
+                buf[i] = b'-';
+            }
+            out.push_str(std::str::from_utf8(&buf[i..]).expect("ASCII digits"));
+            return;
+        }
+    }
+    let _ = write!(out, "{x:.decimals$}");
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn push_fixed_writes_what_format_writes() {
+        let mut r = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            r
+        };
+        let mut specials = vec![
+            0.0,
+            -0.0,
+            0.5,
+            1.5,
+            2.5,
+            -0.5,
+            0.125,
+            0.0625,
+            1e-9,
+            -1e-9,
+            0.0000005,
+            0.0000015,
+            123.4565,
+            1e12,
+            9.999_999_5,
+            -9.999_999_5,
+            1e15,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.30000000000000004,
+            1657539922.061,
+        ];
+        for _ in 0..200_000 {
+            let bits = next();
+            let v = match bits % 4 {
+                0 => f64::from_bits(next()),
+                1 => (next() as i64 as f64) * 1e-12,
+                2 => ((next() % 2_000_000) as f64 - 1e6) / 1e3 + 0.0005,
+                _ => (next() % 100_000_000) as f64 / 1e8 - 0.5,
+            };
+            specials.push(v);
+        }
+        for v in specials {
+            for d in [0usize, 1, 3, 4, 5, 6, 9, 12] {
+                let mut s = String::new();
+                push_fixed(&mut s, v, d);
+                assert_eq!(s, format!("{v:.d$}"), "{v:e} at {d} decimals");
+            }
+        }
+    }
     use super::*;
 
     #[test]
