@@ -108,7 +108,7 @@ impl Core {
     fn maybe_still(&mut self) -> bool {
         let s = &mut self.sums;
         s.updates += 1;
-        if s.updates % 4096 == 0 {
+        if s.updates.is_multiple_of(4096) {
             // Rounding in the running sums stays bounded: start them afresh now and then.
             s.w = Vector3::zeros();
             s.w2 = Vector3::zeros();
