@@ -261,3 +261,26 @@ fn step_headings_against_the_walking_direction() {
         }
     }
 }
+
+/// `pdr attitude` reads only the files it needs of a Senslogs folder (not the rotation
+/// vector, the linear acceleration or the motion capture): the library's `read_wanted`
+/// gives the same streams it uses, and the attitude is the same.
+#[test]
+fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/attitude/Thibaud_Nexus5_NoDist_Texting");
+    let all = pdr::io::read(&dir, None).unwrap();
+    let some = pdr::io::read_wanted(&dir, None, &pdr::io::Want::attitude()).unwrap();
+    assert!(all.stream(pdr::SensorKind::RotationVector).is_some());
+    assert!(all.truth.orientation.is_some());
+    assert!(some.stream(pdr::SensorKind::RotationVector).is_none());
+    assert!(some.stream(pdr::SensorKind::LinearAcceleration).is_none());
+    assert!(some.truth.orientation.is_none());
+    let run = |rec: &pdr::Recording| {
+        let inputs = pdr::attitude::inputs(rec, &[]).unwrap();
+        pdr::attitude::estimate(&inputs, &Default::default())
+            .unwrap()
+            .q
+    };
+    assert_eq!(run(&all), run(&some));
+}

@@ -76,6 +76,71 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
     Ok(rec)
 }
 
+/// What a command needs of a recording: which sensors (`None`: all) and whether its
+/// ground truth. Readers that can skip the rest do (a Senslogs folder's files are read only
+/// for the sensors asked for); the others read everything and the unwanted streams are
+/// dropped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Want {
+    pub kinds: Option<Vec<crate::recording::SensorKind>>,
+    pub truth: bool,
+}
+
+impl Default for Want {
+    fn default() -> Self {
+        Want {
+            kinds: None,
+            truth: true,
+        }
+    }
+}
+
+impl Want {
+    /// The sensors an attitude estimate reads (calibrated or not), no truth.
+    pub fn attitude() -> Want {
+        use crate::recording::SensorKind::*;
+        Want {
+            kinds: Some(vec![
+                Accelerometer,
+                AccelerometerUncalibrated,
+                Gyroscope,
+                GyroscopeUncalibrated,
+                Magnetometer,
+                MagnetometerUncalibrated,
+            ]),
+            truth: false,
+        }
+    }
+
+    pub fn wants(&self, kind: crate::recording::SensorKind) -> bool {
+        self.kinds.as_ref().is_none_or(|k| k.contains(&kind))
+    }
+}
+
+/// [`read`] for what `want` asks: only those sensors' streams (and the truth when asked).
+pub fn read_wanted(path: &Path, format: Option<Format>, want: &Want) -> Result<Recording> {
+    let plain = path == Path::new("-") || !(path.is_file() || path.is_dir());
+    let format = match format {
+        Some(f) => Some(f),
+        None if !plain => Some(detect::detect(path)?),
+        None => None,
+    };
+    let mut rec = match format {
+        Some(Format::Senslogs) if !plain => {
+            let mut rec = senslogs::read_some(path, want)?;
+            finish(&mut rec)?;
+            rec
+        }
+        _ => read(path, format)?,
+    };
+    if want.kinds.is_some() {
+        for d in &mut rec.devices {
+            d.streams.retain(|s| want.wants(s.kind));
+        }
+    }
+    Ok(rec)
+}
+
 /// A recording from a stream read to its end (standard input, a pipe), capped at
 /// [`text::MAX_INFLATED`].
 fn read_stream(name: &Path, r: impl std::io::Read, format: Option<Format>) -> Result<Recording> {

@@ -48,6 +48,12 @@ pub fn looks_like(dir: &Path) -> bool {
 }
 
 pub fn read(path: &Path) -> Result<Recording> {
+    read_some(path, &super::Want::default())
+}
+
+/// [`read`], reading only the files of the sensors `want` asks for (and the motion
+/// capture's truth only when it asks for the truth).
+pub fn read_some(path: &Path, want: &super::Want) -> Result<Recording> {
     let dir = if path.is_file() {
         path.parent().unwrap_or(Path::new("."))
     } else {
@@ -59,9 +65,10 @@ pub fn read(path: &Path) -> Result<Recording> {
     // truth beside them), the first error in file order reported.
     let files: Vec<_> = FILES
         .iter()
+        .filter(|(_, kind, _)| want.wants(*kind))
         .filter_map(|&(name, kind, need)| Some((text::find_in(dir, name)?, kind, need)))
         .collect();
-    let gt_path = text::find_in(dir, "groundtruth.csv");
+    let gt_path = text::find_in(dir, "groundtruth.csv").filter(|_| want.truth);
     let (streams, gt) = rayon::join(
         || {
             use rayon::prelude::*;

@@ -128,7 +128,7 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let (settings, calibs) = a.opts.load()?;
-    let rec = crate::common::read(&a.path, a.format.0)?;
+    let rec = crate::common::read_wanted(&a.path, a.format.0, &pdr::io::Want::attitude())?;
     let inputs = attitude::inputs(&rec, &calibs)?;
     let track = attitude::estimate(&inputs, &settings)?;
     let north = a.north.declination()?;

@@ -41,6 +41,15 @@ pub fn open_samples(
     pdr::io::stream::open(path, format, kinds)
 }
 
+/// [`read`] of only what `want` asks for (see [`pdr::io::Want`]).
+pub fn read_wanted(
+    path: &Path,
+    format: Option<pdr::Format>,
+    want: &pdr::io::Want,
+) -> Result<Recording, Error> {
+    as_asked(pdr::io::read_wanted(path, format, want)?)
+}
+
 /// A recording as `--ignore-sensor` and `--device` ask for it.
 pub fn as_asked(mut rec: Recording) -> Result<Recording, Error> {
     let path = rec.source.clone();
