@@ -215,6 +215,8 @@ pub struct LineReader<R> {
     input: R,
     buf: Vec<u8>,
     n: usize,
+    /// Bytes of the reader's buffer the last line took (consumed at the next call).
+    pending: usize,
 }
 
 impl<R: std::io::BufRead> LineReader<R> {
@@ -224,26 +226,50 @@ impl<R: std::io::BufRead> LineReader<R> {
             input,
             buf: Vec::with_capacity(256),
             n: 0,
+            pending: 0,
         }
     }
 
     pub fn next_line(&mut self) -> Result<Option<(usize, &[u8])>> {
-        self.buf.clear();
-        let got = self.input.read_until(b'\n', &mut self.buf).map_err(|e| {
+        let corrupt = |e: std::io::Error, n: usize, path: &Path| {
             Error::parse(
-                &self.path,
-                self.n + 1,
+                path,
+                n + 1,
                 format!("the gzip data is truncated or corrupt ({e}); the text stops here"),
             )
-        })?;
-        if got == 0 {
-            return Ok(None);
-        }
+        };
+        self.input.consume(std::mem::take(&mut self.pending));
+        // A line within the reader's buffer is handed out from it, uncopied (an in-memory
+        // file is one buffer); one that runs past it is gathered in `buf`.
+        let found = {
+            let avail = self
+                .input
+                .fill_buf()
+                .map_err(|e| corrupt(e, self.n, &self.path))?;
+            if avail.is_empty() {
+                return Ok(None);
+            }
+            memchr::memchr(b'\n', avail)
+        };
+        let line: &[u8] = if let Some(i) = found {
+            self.pending = i + 1;
+            // The same buffered bytes again (no read).
+            &self
+                .input
+                .fill_buf()
+                .map_err(|e| corrupt(e, self.n, &self.path))?[..i]
+        } else {
+            self.buf.clear();
+            self.input
+                .read_until(b'\n', &mut self.buf)
+                .map_err(|e| corrupt(e, self.n, &self.path))?;
+            match self.buf.as_slice() {
+                [rest @ .., b'\n'] => rest,
+                all => all,
+            }
+        };
         self.n += 1;
-        let mut line = &self.buf[..];
-        if let [rest @ .., b'\n'] = line {
-            line = rest;
-        }
+        let mut line = line;
         if let [rest @ .., b'\r'] = line {
             line = rest;
         }
