@@ -283,4 +283,17 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
             .q
     };
     assert_eq!(run(&all), run(&some));
+    // Without calibration files an uncalibrated stream is read only where the calibrated
+    // one is missing.
+    let least = pdr::io::read_wanted(&dir, None, &pdr::io::Want::attitude_with(false)).unwrap();
+    assert!(
+        least
+            .stream(pdr::SensorKind::GyroscopeUncalibrated)
+            .is_none()
+    );
+    assert!(
+        some.stream(pdr::SensorKind::GyroscopeUncalibrated)
+            .is_some()
+    );
+    assert_eq!(run(&all), run(&least));
 }

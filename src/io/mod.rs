@@ -84,6 +84,9 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<Recording> {
 pub struct Want {
     pub kinds: Option<Vec<crate::recording::SensorKind>>,
     pub truth: bool,
+    /// An uncalibrated stream only where its sensor's calibrated one is missing (what the
+    /// attitude takes without a calibration file).
+    pub calibrated_first: bool,
 }
 
 impl Default for Want {
@@ -91,11 +94,22 @@ impl Default for Want {
         Want {
             kinds: None,
             truth: true,
+            calibrated_first: false,
         }
     }
 }
 
 impl Want {
+    /// The sensors an attitude estimate reads, no truth: with `calibrations` (files from
+    /// `pdr calibrate`, which apply to the raw streams) the uncalibrated streams too, else
+    /// those only where the platform's calibrated one is missing.
+    pub fn attitude_with(calibrations: bool) -> Want {
+        Want {
+            calibrated_first: !calibrations,
+            ..Want::attitude()
+        }
+    }
+
     /// The sensors an attitude estimate reads (calibrated or not), no truth.
     pub fn attitude() -> Want {
         use crate::recording::SensorKind::*;
@@ -109,6 +123,7 @@ impl Want {
                 MagnetometerUncalibrated,
             ]),
             truth: false,
+            calibrated_first: false,
         }
     }
 

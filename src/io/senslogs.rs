@@ -63,9 +63,24 @@ pub fn read_some(path: &Path, want: &super::Want) -> Result<Recording> {
     let mut phone = Device::new("phone");
     // The per-sensor files are independent: parsed in parallel (and the motion capture's
     // truth beside them), the first error in file order reported.
+    let calibrated = |k: SensorKind| match k {
+        SensorKind::GyroscopeUncalibrated => Some(SensorKind::Gyroscope),
+        SensorKind::MagnetometerUncalibrated => Some(SensorKind::Magnetometer),
+        SensorKind::AccelerometerUncalibrated => Some(SensorKind::Accelerometer),
+        _ => None,
+    };
+    let present = |k: SensorKind| {
+        FILES
+            .iter()
+            .any(|&(name, kind, _)| kind == k && text::find_in(dir, name).is_some())
+    };
     let files: Vec<_> = FILES
         .iter()
         .filter(|(_, kind, _)| want.wants(*kind))
+        .filter(|(_, kind, _)| {
+            !(want.calibrated_first
+                && calibrated(*kind).is_some_and(|c| want.wants(c) && present(c)))
+        })
         .filter_map(|&(name, kind, need)| Some((text::find_in(dir, name)?, kind, need)))
         .collect();
     let gt_path = text::find_in(dir, "groundtruth.csv").filter(|_| want.truth);

@@ -128,7 +128,8 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let (settings, calibs) = a.opts.load()?;
-    let rec = crate::common::read_wanted(&a.path, a.format.0, &pdr::io::Want::attitude())?;
+    let want = pdr::io::Want::attitude_with(!calibs.is_empty());
+    let rec = crate::common::read_wanted(&a.path, a.format.0, &want)?;
     let inputs = attitude::inputs(&rec, &calibs)?;
     let track = attitude::estimate(&inputs, &settings)?;
     let north = a.north.declination()?;
