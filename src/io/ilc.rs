@@ -65,21 +65,40 @@ fn is_float_literal(f: &[u8]) -> bool {
 }
 
 /// Parses an ILC trace already in memory; `path` is used in messages.
-pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
-    let mut rec = Recording::new(path, Format::Ilc);
-    let mut streams: [Option<Stream>; 8] = Default::default();
-    let mut waypoints: Vec<Waypoint> = Vec::new();
-    let mut unknown: BTreeMap<String, usize> = BTreeMap::new();
-    let mut brand_model = (None::<String>, None::<String>);
-    let mut vals = [0f64; 8];
-    let mut joined = 0usize;
+/// One stretch of lines parsed on its own (a file is cut at line ends into stretches parsed
+/// in parallel): what it found, each stream's first line (to check time order across the
+/// cut) and its first error.
+#[derive(Default)]
+struct Part {
+    streams: [Option<Stream>; 8],
+    first_line: [usize; 8],
+    waypoints: Vec<Waypoint>,
+    unknown: BTreeMap<String, usize>,
+    headers: Vec<Vec<u8>>,
+    joined: usize,
+    error: Option<Error>,
+}
 
-    text::split_lines(data, b"\t", false, |ln, line, all| {
+/// Parses the lines of `data`, numbered from `first_ln`.
+fn parse_part(path: &Path, data: &[u8], first_ln: usize) -> Part {
+    let mut part = Part::default();
+    let mut vals = [0f64; 8];
+    let Part {
+        streams,
+        first_line,
+        waypoints,
+        unknown,
+        headers,
+        joined,
+        ..
+    } = &mut part;
+    let result = text::split_lines(data, b"\t", false, |ln, line, all| {
+        let ln = ln + first_ln - 1;
         if line.is_empty() {
             return Ok(());
         }
         if line[0] == b'#' {
-            header_line(line, &mut rec, &mut brand_model);
+            headers.push(line.to_vec());
             return Ok(());
         }
         let mut fields = all;
@@ -98,18 +117,20 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                 ),
             ));
         }
+        let mut rec = |rf: &[&[u8]]| {
+            let had: [bool; 8] = std::array::from_fn(|i| streams[i].is_some());
+            record(path, ln, rf, streams, waypoints, unknown, &mut vals)?;
+            for i in 0..8 {
+                if !had[i] && streams[i].is_some() {
+                    first_line[i] = ln;
+                }
+            }
+            Ok(())
+        };
         // Records glued together: a later field starts with TYPE_. Split them apart
         // (rare, so the common line takes the fast path).
         if !fields.iter().skip(2).any(|f| f.starts_with(b"TYPE_")) {
-            return record(
-                path,
-                ln,
-                fields,
-                &mut streams,
-                &mut waypoints,
-                &mut unknown,
-                &mut vals,
-            );
+            return rec(fields);
         }
         let mut starts = vec![0usize];
         starts.extend(
@@ -117,7 +138,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                 .filter(|&i| fields[i].starts_with(b"TYPE_"))
                 .map(|i| i - 1),
         );
-        joined += starts.len() - 1;
+        *joined += starts.len() - 1;
         for r in 0..starts.len() {
             let end = starts.get(r + 1).map_or(fields.len(), |&s| s + 1);
             let mut rf: Vec<&[u8]> = fields[starts[r]..end].to_vec();
@@ -135,18 +156,106 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
                     rf.pop();
                 }
             }
-            record(
-                path,
-                ln,
-                &rf,
-                &mut streams,
-                &mut waypoints,
-                &mut unknown,
-                &mut vals,
-            )?;
+            rec(&rf)?;
         }
         Ok(())
-    })?;
+    });
+    part.error = result.err();
+    part
+}
+
+/// Stretches of at least this many bytes are parsed in parallel (smaller files in one).
+const PART_BYTES: usize = 4 << 20;
+
+pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
+    // One stretch per thread, at least PART_BYTES each.
+    let n = (data.len() / PART_BYTES).clamp(1, rayon::current_num_threads().max(1));
+    parse_in(path, data, n)
+}
+
+/// [`parse`] with the text cut at line ends into `n` stretches parsed in parallel: the
+/// same recording (or the same first error) for every `n`.
+fn parse_in(path: &Path, data: &[u8], n: usize) -> Result<Recording> {
+    use rayon::prelude::*;
+    let mut rec = Recording::new(path, Format::Ilc);
+    let mut brand_model = (None::<String>, None::<String>);
+    let mut cuts = vec![0usize];
+    for k in 1..n {
+        let at = (data.len() * k / n).max(*cuts.last().expect("a cut"));
+        match memchr::memchr(b'\n', &data[at..]) {
+            Some(i) => cuts.push(at + i + 1),
+            None => break,
+        }
+    }
+    cuts.push(data.len());
+    cuts.dedup();
+    let mut first = vec![1usize];
+    for w in cuts.windows(2).take(cuts.len().saturating_sub(2)) {
+        let before = *first.last().expect("a line");
+        first.push(before + memchr::memchr_iter(b'\n', &data[w[0]..w[1]]).count());
+    }
+    let parts: Vec<Part> = cuts
+        .windows(2)
+        .zip(&first)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(w, &ln)| parse_part(path, &data[w[0]..w[1]], ln))
+        .collect();
+    // In file order: the first error (one inside a stretch, or time going back across a
+    // cut, whichever line comes first), the streams joined.
+    let mut streams: [Option<Stream>; 8] = Default::default();
+    let mut waypoints: Vec<Waypoint> = Vec::new();
+    let mut unknown: BTreeMap<String, usize> = BTreeMap::new();
+    let mut joined = 0usize;
+    for mut part in parts {
+        let mut error = part.error.take().map(|e| {
+            let line = match &e {
+                Error::Parse { line, .. } => *line,
+                _ => usize::MAX,
+            };
+            (line, e)
+        });
+        for ((acc, s), &line) in streams.iter().zip(&part.streams).zip(&part.first_line) {
+            if let (Some(acc), Some(s)) = (acc, s)
+                && let (Some(&last), Some(&t)) = (acc.t.last(), s.t.first())
+                && t < last
+                && error.as_ref().is_none_or(|(l, _)| line < *l)
+            {
+                error = Some((
+                    line,
+                    Error::parse(
+                        path,
+                        line,
+                        format!(
+                            "{} timestamps must not decrease, found {t} s after {last} s",
+                            s.kind
+                        ),
+                    ),
+                ));
+            }
+        }
+        for h in &part.headers {
+            header_line(h, &mut rec, &mut brand_model);
+        }
+        if let Some((_, e)) = error {
+            return Err(e);
+        }
+        for (acc, s) in streams.iter_mut().zip(part.streams) {
+            match (acc.as_mut(), s) {
+                (Some(a), Some(s)) => {
+                    a.t.extend_from_slice(&s.t);
+                    a.data.extend_from_slice(&s.data);
+                }
+                (None, Some(s)) => *acc = Some(s),
+                _ => {}
+            }
+        }
+        waypoints.append(&mut part.waypoints);
+        for (k, v) in part.unknown {
+            *unknown.entry(k).or_default() += v;
+        }
+        joined += part.joined;
+    }
 
     let mut phone = Device::new("phone");
     phone.model = match brand_model {
@@ -320,6 +429,49 @@ fn axis_name(i: usize) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cut into stretches or not, the same recording, and the same first error wherever
+    /// it is (inside a stretch, or time going back right after a cut).
+    #[test]
+    fn parallel_stretches_give_what_one_pass_gives() {
+        let mut text = String::from("#\tBrand:OPPO\tModel:PBCM10\n");
+        for i in 0..3000u64 {
+            let ms = 1574581114000 + 10 * i;
+            text += &format!("{ms}\tTYPE_ACCELEROMETER\t-1.{i}\t1.0\t9.1\t3\n");
+            if i % 3 == 0 {
+                text += &format!("{ms}\tTYPE_GYROSCOPE\t0.0{i}\t0.2\t0.3\t3\n");
+            }
+            if i % 500 == 7 {
+                text += &format!("{ms}\tTYPE_WAYPOINT\t{i}.5\t17.0\n");
+                text += "#\tFloorName:F2\n";
+                text += &format!("{ms}\tTYPE_FOO\t1\n");
+            }
+        }
+        let path = Path::new("p.txt");
+        let one = parse_in(path, text.as_bytes(), 1).unwrap();
+        for n in [2, 3, 7] {
+            let r = parse_in(path, text.as_bytes(), n).unwrap();
+            assert_eq!(
+                r.devices[0].streams, one.devices[0].streams,
+                "{n} stretches"
+            );
+            assert_eq!(r.truth.waypoints, one.truth.waypoints);
+            assert_eq!(r.notes, one.notes);
+            assert_eq!(r.meta.extra, one.meta.extra);
+        }
+        // Time going back on each line in turn near the cuts of 3 stretches.
+        let lines: Vec<&str> = text.lines().collect();
+        let cut = text.len() / 3;
+        let near = text[..cut].lines().count();
+        for at in near - 3..near + 3 {
+            let mut bad: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+            bad[at] = bad[at].replacen("1574581", "1474581", 1);
+            let bad = bad.join("\n") + "\n";
+            let e1 = parse_in(path, bad.as_bytes(), 1).unwrap_err().to_string();
+            let e3 = parse_in(path, bad.as_bytes(), 3).unwrap_err().to_string();
+            assert_eq!(e1, e3, "line {}", at + 1);
+        }
+    }
 
     const SAMPLE: &str = "#\tstartTime:1574581114223\n\
 #\tBrand:OPPO\tModel:PBCM10\tAndroidName:8.1.0\tAPILevel:27\t\n\
