@@ -522,17 +522,21 @@ pub fn track_in(
     track_core(rec, job, map, building, None)
 }
 
-/// [`track`] without a map on a recording read as it streams ([`crate::io::stream::open`]):
-/// memory that does not grow with the recording (see [`steps_and_headings_streamed`]); the
-/// same trajectory as the batch path. Returns the recording as far as it was kept (metadata,
-/// truth, pressure, each stream's first and last sample) with the run.
+/// [`track_in`] on a recording read as it streams ([`crate::io::stream::open`]): the
+/// samples are not kept (see [`steps_and_headings_streamed`]), the steps and the poses are;
+/// the same trajectory as the batch path. Without a map, or with one and smoothing off or at
+/// a fixed lag, memory grows with the steps, not the samples (whole-walk smoothing keeps
+/// every cloud). Returns the recording as far as it was kept (metadata, truth, pressure,
+/// each stream's first and last sample) with the run.
 pub fn track_streamed(
     mut streamed: crate::io::stream::Streamed,
     job: &TrackJob,
+    map: Option<Arc<FloorMap>>,
+    building: Option<Arc<crate::map::Building>>,
 ) -> Result<(Recording, TrackRun)> {
-    let (options, _) = options_for(&streamed.rec, job, None);
+    let (options, _) = options_for(&streamed.rec, job, map.as_deref());
     let sh = steps_and_headings_streamed(&mut streamed, &options)?;
-    let run = track_core(&streamed.rec, job, None, None, Some(sh))?;
+    let run = track_core(&streamed.rec, job, map, building, Some(sh))?;
     Ok((streamed.rec, run))
 }
 

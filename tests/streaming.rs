@@ -32,9 +32,15 @@ fn streaming_writes_what_the_batch_path_writes() {
         "-o",
         w,
     ]);
-    for cmd in [&["steps", w][..], &["track", w, "--no-map"][..]] {
+    for cmd in [
+        &["steps", w][..],
+        &["track", w, "--no-map"][..],
+        &["track", w, "--map", "auto", "--smooth", "5"][..],
+    ] {
         let out = |batch: bool| {
-            let o = dir.path().join(format!("{}-{batch}.csv", cmd[0]));
+            let o = dir
+                .path()
+                .join(format!("{}-{}-{batch}.csv", cmd[0], cmd.len()));
             let mut a: Vec<&str> = if batch { BATCH.to_vec() } else { vec![] };
             a.extend_from_slice(cmd);
             a.extend(["-o", o.to_str().unwrap()]);
@@ -58,9 +64,10 @@ fn streaming_writes_what_the_batch_path_writes() {
     }
 }
 
-/// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps` and
-/// `track --no-map` in a 400 MB address space: read whole it needs 0.57 and 0.98 GB.
-/// Measured peak (resident): 19 MB and 25 MB.
+/// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps`,
+/// `track --no-map` and `track --map auto` (the particle filter, no smoothing) in a 400 MB
+/// address space: read whole they need 0.57, 0.98 and ~1 GB. Measured peak (resident): 19,
+/// 25 and 30 MB.
 #[test]
 #[ignore = "simulates 8 hours (about 30 s and 360 MB of disk)"]
 fn eight_hours_stream_in_flat_memory() {
@@ -69,9 +76,12 @@ fn eight_hours_stream_in_flat_memory() {
     let w = walk.to_str().unwrap();
     run(&["simulate", "--minutes", "480", "-o", w]);
     let bin = env!("CARGO_BIN_EXE_pdr");
-    for cmd in ["steps", "track"] {
+    for (cmd, extra) in [
+        ("steps", ""),
+        ("track", "--no-map"),
+        ("track", "--map auto --smooth off"),
+    ] {
         let out = dir.path().join(format!("{cmd}.csv"));
-        let extra = if cmd == "track" { "--no-map" } else { "" };
         let script = format!(
             "ulimit -v 400000 && exec '{bin}' {cmd} '{w}' {extra} -o '{}'",
             out.display()
@@ -82,7 +92,7 @@ fn eight_hours_stream_in_flat_memory() {
             .unwrap();
         assert!(
             r.status.success(),
-            "{cmd} in 400 MB: {}",
+            "{cmd} {extra} in 400 MB: {}",
             String::from_utf8_lossy(&r.stderr)
         );
         let rows = std::fs::read_to_string(&out).unwrap().lines().count();

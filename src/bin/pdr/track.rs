@@ -41,13 +41,14 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
-    // Without a map, events or a plot the recording streams (flat memory), where its
-    // format can.
-    if a.opts.map.is_none()
-        && a.opts.events.is_none()
+    // Without events, a plot or whole-walk smoothing the recording streams (memory that
+    // grows with the steps, not the samples), where its format can.
+    let streamed = if a.opts.events.is_none()
         && a.plot.is_none()
+        && job.options.settings.filter.smoothing != pdr::filter::Smoothing::All
         && job.options.settings.heading.source == pipeline::HeadingSource::Ekf
-        && let Some(streamed) = crate::common::open_samples(
+    {
+        crate::common::open_samples(
             &a.path,
             a.format.0,
             &[
@@ -57,12 +58,17 @@ fn go(a: Args) -> pdr::Result<()> {
                 pdr::SensorKind::Pressure,
             ],
         )?
-    {
-        let (rec, run) = pipeline::track_streamed(streamed, &job)?;
-        return finish(&a, format, &rec, None, &run);
-    }
-    let rec = crate::common::read(&a.path, a.format.0)?;
-    let (map, building) = a.opts.place(&rec, &MapCache::default())?;
+    } else {
+        None
+    };
+    let whole = match streamed {
+        Some(_) => None,
+        None => Some(crate::common::read(&a.path, a.format.0)?),
+    };
+    let known = whole.as_ref().or(streamed.as_ref().map(|s| &s.rec));
+    let (map, building) = a
+        .opts
+        .place(known.expect("a recording"), &MapCache::default())?;
     // Long filter runs (many particles) show how far they are, on a terminal.
     let bar = crate::batch::work_bar(
         job.options.settings.filter.particles,
@@ -76,7 +82,14 @@ fn go(a: Args) -> pdr::Result<()> {
             pb.set_position(k as u64);
         })));
     }
-    let run = pipeline::track_in(&rec, &job, map.clone(), building.clone())?;
+    let (rec, run) = match (whole, streamed) {
+        (Some(rec), _) => {
+            let run = pipeline::track_in(&rec, &job, map.clone(), building.clone())?;
+            (rec, run)
+        }
+        (None, Some(s)) => pipeline::track_streamed(s, &job, map.clone(), building.clone())?,
+        (None, None) => unreachable!("read or streamed"),
+    };
     // Through a building the plan is that of the floor the walk ends on.
     let map = match (&building, run.filter.as_ref().and_then(|f| f.track.last())) {
         (Some(b), Some(p)) => p
