@@ -1,6 +1,6 @@
-//! Commands that stream (issue 16): `pdr steps` and `pdr track --no-map` read pdr's CSV and
-//! recording folders sample by sample, with memory that does not grow with the recording,
-//! and write what the batch path (the recording read whole) writes.
+//! Commands that stream (issue 16): `pdr steps`, `pdr attitude` and `pdr track` read pdr's
+//! CSV and recording folders sample by sample, with memory that does not grow with the
+//! recording, and write what the batch path (the recording read whole) writes.
 
 mod common;
 use common::pdr;
@@ -34,6 +34,7 @@ fn streaming_writes_what_the_batch_path_writes() {
     ]);
     for cmd in [
         &["steps", w][..],
+        &["attitude", w, "--euler"][..],
         &["track", w, "--no-map"][..],
         &["track", w, "--map", "auto", "--smooth", "5"][..],
     ] {
@@ -65,9 +66,9 @@ fn streaming_writes_what_the_batch_path_writes() {
 }
 
 /// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps`,
-/// `track --no-map` and `track --map auto` (the particle filter, no smoothing) in a 400 MB
-/// address space: read whole they need 0.57, 0.98 and ~1 GB. Measured peak (resident): 19,
-/// 25 and 30 MB.
+/// `attitude`, `track --no-map` and `track --map auto` (the particle filter, no smoothing)
+/// in a 400 MB address space: read whole they need 0.57, 1.0, 0.98 and ~1 GB. Measured peak
+/// (resident): 19, 20, 25 and 30 MB.
 #[test]
 #[ignore = "simulates 8 hours (about 30 s and 360 MB of disk)"]
 fn eight_hours_stream_in_flat_memory() {
@@ -78,6 +79,7 @@ fn eight_hours_stream_in_flat_memory() {
     let bin = env!("CARGO_BIN_EXE_pdr");
     for (cmd, extra) in [
         ("steps", ""),
+        ("attitude", ""),
         ("track", "--no-map"),
         ("track", "--map auto --smooth off"),
     ] {
@@ -96,7 +98,10 @@ fn eight_hours_stream_in_flat_memory() {
             String::from_utf8_lossy(&r.stderr)
         );
         let rows = std::fs::read_to_string(&out).unwrap().lines().count();
-        // About 1.8 steps a second while walking.
+        // About 1.8 steps a second while walking; the attitude at 100 Hz.
         assert!(rows > 20_000, "{cmd}: {rows} rows");
+        if cmd == "attitude" {
+            assert!(rows > 2_800_000, "{rows} attitude rows");
+        }
     }
 }

@@ -280,6 +280,108 @@ pub fn estimate(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack
     Ok(out)
 }
 
+/// The attitude of a recording read as it streams ([`crate::io::stream`]), in memory that
+/// does not grow with it: `on_state(t, q)` after each gyroscope sample once the filter has
+/// started, as [`estimate`] would store it (samples merged in time order, at equal times the
+/// gyroscope first, calibrations applied per sample). Returns the filter's statistics and
+/// the notes [`select`] gives. The recording's rows must be in time order across sensors
+/// (as pdr writes them); a sensor silent for over [`crate::io::stream::MAX_WAIT_S`] is not
+/// waited for.
+pub fn estimate_streamed(
+    streamed: &mut crate::io::stream::Streamed,
+    calibs: &[Calibration],
+    settings: &EkfSettings,
+    on_state: &mut dyn FnMut(f64, UnitQuaternion<f64>) -> Result<()>,
+) -> Result<(EkfStats, Vec<String>)> {
+    use crate::io::stream::{MAX_WAIT_S, TimeMerge};
+    // Which streams, as `select` says (and its errors for a missing one).
+    let present: Vec<SensorKind> = [
+        SensorKind::Gyroscope,
+        SensorKind::Accelerometer,
+        SensorKind::Magnetometer,
+    ]
+    .into_iter()
+    .filter(|k| streamed.kinds.contains(k))
+    .collect();
+    let notes = {
+        let mut probe = streamed.rec.clone();
+        for &k in &present {
+            probe.devices[0].streams.push(Stream::xyz(k));
+        }
+        select(&probe, calibs)?.notes
+    };
+    let mut ekf = Filter::new(settings)?;
+    if !present.contains(&SensorKind::Magnetometer) {
+        ekf.six_axis();
+    }
+    let calib = |k: SensorKind| calibs.iter().find(|c| c.sensor == k);
+    let (cg, ca, cm) = (
+        calib(SensorKind::Gyroscope),
+        calib(SensorKind::Accelerometer),
+        calib(SensorKind::Magnetometer),
+    );
+    let fix = |c: Option<&Calibration>, x: [f64; 3]| c.map_or(x, |c| c.apply(x));
+    let mut merge = TimeMerge::new(&present, MAX_WAIT_S);
+    let mut row = Vec::new();
+    loop {
+        row.clear();
+        let more = streamed.source.next_row(&mut row)?;
+        for s in row.drain(..) {
+            merge.push(s);
+        }
+        while let Some(s) = merge.pop(!more) {
+            match s.kind {
+                SensorKind::Gyroscope => {
+                    ekf.gyro(s.t, fix(cg, s.xyz()));
+                    if let Some(q) = ekf.attitude() {
+                        on_state(s.t, q)?;
+                    }
+                }
+                SensorKind::Accelerometer => ekf.acc(s.t, fix(ca, s.xyz())),
+                _ => ekf.mag(s.t, fix(cm, s.xyz())),
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    Ok((ekf.stats(), notes))
+}
+
+/// The CSV header of [`AttitudeTrack::csv`].
+pub fn csv_header(euler: bool) -> &'static str {
+    if euler {
+        "t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n"
+    } else {
+        "t,qw,qx,qy,qz\n"
+    }
+}
+
+/// One row of [`AttitudeTrack::csv`].
+pub fn push_csv_row(
+    text: &mut String,
+    t: f64,
+    q: UnitQuaternion<f64>,
+    correction: &UnitQuaternion<f64>,
+    euler: bool,
+) {
+    use crate::io::text::push_fixed;
+    let q = correction * q;
+    push_fixed(text, t, 5);
+    for v in [q.w, q.i, q.j, q.k] {
+        text.push(',');
+        push_fixed(text, v, 6);
+    }
+    if euler {
+        let (roll, pitch, yaw) = q.euler_angles();
+        for v in [yaw, pitch, roll] {
+            text.push(',');
+            push_fixed(text, v.to_degrees(), 3);
+        }
+    }
+    text.push('\n');
+}
+
 impl AttitudeTrack {
     /// The track as CSV `t,qw,qx,qy,qz[,yaw_deg,pitch_deg,roll_deg]` (body → ENU after
     /// `correction`, e.g. the declination's), one row per state or, with `rate_hz`, by
@@ -290,27 +392,9 @@ impl AttitudeTrack {
         euler: bool,
         rate_hz: Option<f64>,
     ) -> Result<String> {
-        let mut text = String::from(if euler {
-            "t,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n"
-        } else {
-            "t,qw,qx,qy,qz\n"
-        });
-        use crate::io::text::push_fixed;
+        let mut text = String::from(csv_header(euler));
         let mut row = |t: f64, q: UnitQuaternion<f64>| {
-            let q = correction * q;
-            push_fixed(&mut text, t, 5);
-            for v in [q.w, q.i, q.j, q.k] {
-                text.push(',');
-                push_fixed(&mut text, v, 6);
-            }
-            if euler {
-                let (roll, pitch, yaw) = q.euler_angles();
-                for v in [yaw, pitch, roll] {
-                    text.push(',');
-                    push_fixed(&mut text, v.to_degrees(), 3);
-                }
-            }
-            text.push('\n');
+            push_csv_row(&mut text, t, q, correction, euler);
         };
         match rate_hz {
             Some(hz) if hz > 0.0 && hz <= MAX_RATE_HZ => {

@@ -128,36 +128,75 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let (settings, calibs) = a.opts.load()?;
+    let north = a.north.declination()?;
+    let corr = attitude::north_correction(north.as_ref().map_or(0.0, |n| n.0));
+    let provenance = |notes: &[String]| {
+        // Provenance goes to stderr: the CSV itself loads with any CSV reader, no options.
+        eprintln!(
+            "attitude: body to ENU, yaw from {}{}",
+            match &north {
+                Some((_, how)) => format!("true north ({how})"),
+                None => "magnetic north".to_string(),
+            },
+            if notes.is_empty() {
+                String::new()
+            } else {
+                format!("; {}", notes.join("; "))
+            }
+        );
+    };
+    let stats_line = |states: usize, s: attitude::EkfStats| {
+        eprintln!(
+            "{states} states; accelerometer updates {} (gated {}), magnetometer updates {} (gated {}, rejected {})",
+            s.acc_updates, s.acc_gated, s.mag_updates, s.mag_gated, s.mag_rejected
+        );
+    };
+    // Without resampling the attitude streams: rows written as the filter makes them.
+    if a.rate.is_none()
+        && let Some(mut streamed) = crate::common::open_samples(
+            &a.path,
+            a.format.0,
+            &[
+                pdr::SensorKind::Gyroscope,
+                pdr::SensorKind::Accelerometer,
+                pdr::SensorKind::Magnetometer,
+            ],
+        )?
+    {
+        let mut out = crate::common::OutputStream::create(a.output.as_deref())?;
+        let mut text = String::from(attitude::run::csv_header(a.euler));
+        let mut states = 0usize;
+        let run =
+            attitude::run::estimate_streamed(&mut streamed, &calibs, &settings, &mut |t, q| {
+                states += 1;
+                attitude::run::push_csv_row(&mut text, t, q, &corr, a.euler);
+                if text.len() > 1 << 16 {
+                    out.write(&text)?;
+                    text.clear();
+                }
+                Ok(())
+            })
+            .and_then(|r| out.write(&text).map(|()| r));
+        let (stats, notes) = match run {
+            Ok(r) => r,
+            Err(e) => {
+                // No half-written file is left behind a bad input.
+                out.abandon();
+                return Err(e);
+            }
+        };
+        provenance(&notes);
+        out.finish("the attitude")?;
+        stats_line(states, stats);
+        return Ok(());
+    }
     let want = pdr::io::Want::attitude_with(!calibs.is_empty());
     let rec = crate::common::read_wanted(&a.path, a.format.0, &want)?;
     let inputs = attitude::inputs(&rec, &calibs)?;
     let track = attitude::estimate(&inputs, &settings)?;
-    let north = a.north.declination()?;
-    let corr = attitude::north_correction(north.as_ref().map_or(0.0, |n| n.0));
-    // Provenance goes to stderr: the CSV itself loads with any CSV reader, no options.
-    eprintln!(
-        "attitude: body to ENU, yaw from {}{}",
-        match &north {
-            Some((_, how)) => format!("true north ({how})"),
-            None => "magnetic north".to_string(),
-        },
-        if inputs.notes.is_empty() {
-            String::new()
-        } else {
-            format!("; {}", inputs.notes.join("; "))
-        }
-    );
+    provenance(&inputs.notes);
     let text = track.csv(&corr, a.euler, a.rate)?;
     crate::common::write_output(a.output.as_deref(), &text, "the attitude")?;
-    let s = track.stats;
-    eprintln!(
-        "{} states; accelerometer updates {} (gated {}), magnetometer updates {} (gated {}, rejected {})",
-        track.t.len(),
-        s.acc_updates,
-        s.acc_gated,
-        s.mag_updates,
-        s.mag_gated,
-        s.mag_rejected
-    );
+    stats_line(track.t.len(), track.stats);
     Ok(())
 }

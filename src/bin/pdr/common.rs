@@ -91,6 +91,56 @@ pub fn write_output(path: Option<&Path>, text: &str, what: &str) -> Result<(), E
     }
 }
 
+/// An output written as it is made (a file, or standard output for `-` or none): for
+/// commands whose output grows with the recording.
+pub struct OutputStream {
+    path: Option<std::path::PathBuf>,
+    w: Box<dyn std::io::Write>,
+}
+
+impl OutputStream {
+    pub fn create(path: Option<&Path>) -> Result<OutputStream, Error> {
+        Ok(match path {
+            Some(p) if p.as_os_str() != "-" => OutputStream {
+                path: Some(p.to_path_buf()),
+                w: Box::new(std::io::BufWriter::new(
+                    std::fs::File::create(p).map_err(|e| Error::io(p, e))?,
+                )),
+            },
+            _ => OutputStream {
+                path: None,
+                w: Box::new(std::io::BufWriter::new(std::io::stdout())),
+            },
+        })
+    }
+
+    fn err(&self, e: std::io::Error) -> Error {
+        Error::io(self.path.as_deref().unwrap_or(Path::new("<stdout>")), e)
+    }
+
+    pub fn write(&mut self, text: &str) -> Result<(), Error> {
+        self.w.write_all(text.as_bytes()).map_err(|e| self.err(e))
+    }
+
+    /// Gives up: the file written so far is removed.
+    pub fn abandon(self) {
+        let OutputStream { path, w } = self;
+        drop(w);
+        if let Some(p) = path {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+
+    /// Flushes; says on stderr what was written where (as [`write_output`] does).
+    pub fn finish(mut self, what: &str) -> Result<(), Error> {
+        self.w.flush().map_err(|e| self.err(e))?;
+        if let Some(p) = &self.path {
+            eprintln!("wrote {what} to {}", p.display());
+        }
+        Ok(())
+    }
+}
+
 /// Checks that an output file's name ends in one of `exts` (or is `-`, standard output):
 /// a typo must not write the wrong format under a misleading name.
 pub fn check_ext(path: Option<&Path>, exts: &[&str]) -> Result<(), Error> {
