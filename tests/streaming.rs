@@ -105,3 +105,46 @@ fn eight_hours_stream_in_flat_memory() {
         }
     }
 }
+
+/// A file broken deep inside, read as it streams: the same message as read whole (file,
+/// line, what was wrong), exit 2, no panic, and no half-written output left behind.
+#[test]
+fn a_broken_row_while_streaming_is_reported_and_leaves_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("t,ax,ay,az,gx,gy,gz,mx,my,mz\n");
+    for i in 0..4000 {
+        let t = i as f64 / 100.0;
+        let bump = 9.8 + 2.0 * (t * 11.3).sin();
+        text += &format!("{t:.2},0.1,0.2,{bump:.3},0.01,0.02,0.03,20,0,-40\n");
+    }
+    text += "40.00,0.1,0.2,oops,0.01,0.02,0.03,20,0,-40\n";
+    let p = dir.path().join("broken.csv");
+    std::fs::write(&p, &text).unwrap();
+    let p = p.to_str().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = out.to_str().unwrap();
+    for cmd in [
+        vec!["steps", p, "-o", o],
+        vec!["attitude", p, "-o", o],
+        vec!["track", p, "--no-map", "--start", "0,0", "-o", o],
+    ] {
+        let r = pdr(&cmd);
+        assert_eq!(r.code, 2, "{cmd:?}: {}", r.stderr);
+        assert!(
+            r.stderr
+                .contains("broken.csv:4002: az must be a number, found 'oops'"),
+            "{cmd:?}: {}",
+            r.stderr
+        );
+        let mut batch = BATCH.to_vec();
+        batch.extend_from_slice(&cmd);
+        let b = pdr(&batch);
+        let msg = |s: &str| {
+            s.lines()
+                .find(|l| l.contains("broken.csv:"))
+                .map(str::to_string)
+        };
+        assert_eq!(msg(&r.stderr), msg(&b.stderr), "{cmd:?}");
+        assert!(!out.exists(), "{cmd:?} left {o}");
+    }
+}
