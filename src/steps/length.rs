@@ -137,8 +137,24 @@ fn is_half(a: &f64) -> bool {
 }
 
 impl Profile {
+    /// Reads a profile; K and α out of their bounds (what `[length]` allows) are an error
+    /// that names the file: a hand-edited α of 50 would make every step absurd.
     pub fn load(path: &Path) -> Result<Profile> {
-        crate::config::load_toml(path, "step-length profile")
+        let p: Profile = crate::config::load_toml(path, "step-length profile")?;
+        let (lo, hi) = ALPHA_RANGE;
+        let bad = |what: &str, v: f64, lo: f64, hi: f64| {
+            Error::invalid(
+                path,
+                format!("the profile's {what} must lie between {lo} and {hi}; got {v}"),
+            )
+        };
+        if !(p.k.is_finite() && (1e-3..=5.0).contains(&p.k)) {
+            return Err(bad("k", p.k, 1e-3, 5.0));
+        }
+        if !(p.alpha.is_finite() && (lo..=hi).contains(&p.alpha)) {
+            return Err(bad("alpha", p.alpha, lo, hi));
+        }
+        Ok(p)
     }
 
     pub fn save(&self, path: &Path) -> Result<()> {
@@ -460,5 +476,11 @@ mod tests {
         std::fs::write(&p, "model = \"tian\"\nk = \"x\"\n").unwrap();
         let e = Profile::load(&p).unwrap_err().to_string();
         assert!(e.contains("p.toml:2: "), "{e}");
+        std::fs::write(&p, "model = \"power\"\nk = 0.3\nalpha = 50\n").unwrap();
+        let e = Profile::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("p.toml") && e.contains("alpha must lie between 0 and 2; got 50"),
+            "{e}"
+        );
     }
 }
