@@ -1,6 +1,6 @@
-//! Commands that stream (issue 16): `pdr steps`, `pdr attitude` and `pdr track` read pdr's
-//! CSV and recording folders sample by sample, with memory that does not grow with the
-//! recording, and write what the batch path (the recording read whole) writes.
+//! Commands that stream (issue 16): `pdr steps`, `pdr attitude`, `pdr track` and `pdr
+//! events` read pdr's CSV and recording folders sample by sample, with memory that does not
+//! grow with the recording, and write what the batch path (the recording read whole) writes.
 
 mod common;
 use common::pdr;
@@ -37,6 +37,10 @@ fn streaming_writes_what_the_batch_path_writes() {
         &["attitude", w, "--euler"][..],
         &["track", w, "--no-map"][..],
         &["track", w, "--map", "auto", "--smooth", "5"][..],
+        // The watch read alongside, its clock estimated or given; the phone as the wrist.
+        &["events", w][..],
+        &["events", w, "--watch-offset", "0.3"][..],
+        &["events", w, "--wrist", "phone"][..],
     ] {
         let out = |batch: bool| {
             let o = dir
@@ -50,7 +54,8 @@ fn streaming_writes_what_the_batch_path_writes() {
         };
         let (streamed, notes) = out(false);
         let (batch, batch_notes) = out(true);
-        assert!(streamed.lines().count() > 100, "{streamed}");
+        let least = if cmd[0] == "events" { 10 } else { 100 };
+        assert!(streamed.lines().count() > least, "{cmd:?}: {streamed}");
         assert_eq!(streamed, batch, "pdr {cmd:?}");
         let strip = |s: &str| {
             s.lines()
@@ -58,6 +63,13 @@ fn streaming_writes_what_the_batch_path_writes() {
                 .map(str::to_string)
                 .collect::<Vec<_>>()
         };
+        if cmd[0] == "events" {
+            assert_eq!(strip(&notes), strip(&batch_notes));
+            assert!(
+                notes.contains("watch clock offset") == (cmd.len() == 2),
+                "{notes}"
+            );
+        }
         if cmd[0] == "track" {
             assert_eq!(strip(&notes), strip(&batch_notes));
             assert!(notes.contains("floors from the barometer"), "{notes}");
@@ -66,9 +78,9 @@ fn streaming_writes_what_the_batch_path_writes() {
 }
 
 /// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps`,
-/// `attitude`, `track --no-map` and `track --map auto` (the particle filter, no smoothing)
-/// in a 400 MB address space: read whole they need 0.57, 1.0, 0.98 and ~1 GB. Measured peak
-/// (resident): 19, 20, 25 and 30 MB.
+/// `attitude`, `track --no-map`, `track --map auto` (the particle filter, no smoothing) and
+/// `events` (the watch alongside) in a 400 MB address space: read whole they need 0.57,
+/// 1.0, 0.98, ~1 and 0.98 GB. Measured peak (resident): 10, 6, 23, 25 and 13 MB.
 #[test]
 #[ignore = "simulates 8 hours (about 30 s and 360 MB of disk)"]
 fn eight_hours_stream_in_flat_memory() {
@@ -82,6 +94,7 @@ fn eight_hours_stream_in_flat_memory() {
         ("attitude", ""),
         ("track", "--no-map"),
         ("track", "--map auto --smooth off"),
+        ("events", ""),
     ] {
         let out = dir.path().join(format!("{cmd}.csv"));
         let script = format!(
@@ -98,8 +111,12 @@ fn eight_hours_stream_in_flat_memory() {
             String::from_utf8_lossy(&r.stderr)
         );
         let rows = std::fs::read_to_string(&out).unwrap().lines().count();
-        // About 1.8 steps a second while walking; the attitude at 100 Hz.
-        assert!(rows > 20_000, "{cmd}: {rows} rows");
+        // About 1.8 steps a second while walking; the attitude at 100 Hz; a few events a
+        // minute.
+        assert!(
+            rows > if cmd == "events" { 2_000 } else { 20_000 },
+            "{cmd}: {rows} rows"
+        );
         if cmd == "attitude" {
             assert!(rows > 2_800_000, "{rows} attitude rows");
         }
@@ -127,6 +144,7 @@ fn a_broken_row_while_streaming_is_reported_and_leaves_no_output() {
         vec!["steps", p, "-o", o],
         vec!["attitude", p, "-o", o],
         vec!["track", p, "--no-map", "--start", "0,0", "-o", o],
+        vec!["events", p, "-o", o],
     ] {
         let r = pdr(&cmd);
         assert_eq!(r.code, 2, "{cmd:?}: {}", r.stderr);

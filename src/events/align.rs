@@ -123,6 +123,48 @@ pub fn estimate_short(
     })
 }
 
+/// How much of each device's recording [`estimate_auto`] looks at, s: the first ten
+/// minutes hold hundreds of steps and starts and stops, enough for a millisecond-level
+/// alignment, and a file of any length is aligned in bounded memory and time (a streaming
+/// reader reads just these minutes first). A watch whose clock drifts is aligned at the
+/// start.
+pub const ALIGN_WINDOW_S: f64 = 600.0;
+
+/// The first `secs` of `s` (from its first sample).
+pub fn head(s: &Stream, secs: f64) -> std::borrow::Cow<'_, Stream> {
+    match s.t.first() {
+        Some(&t0) if s.t.last().is_some_and(|&t| t - t0 > secs) => {
+            let n = s.t.partition_point(|&t| t - t0 <= secs);
+            let mut c = Stream::new(
+                s.kind,
+                &s.columns.iter().map(|c| c.as_str()).collect::<Vec<_>>(),
+            );
+            for (t, v) in s.rows().take(n) {
+                c.push(t, v);
+            }
+            std::borrow::Cow::Owned(c)
+        }
+        _ => std::borrow::Cow::Borrowed(s),
+    }
+}
+
+/// The watch's clock offset from the first [`ALIGN_WINDOW_S`] of each device: [`estimate`]
+/// on the accelerations, else (under 30 s of overlap) [`estimate_short`] on the
+/// accelerations and rotation rates; `None` when neither can tell.
+pub fn estimate_auto(
+    phone: (&Stream, Option<&Stream>),
+    watch: (&Stream, Option<&Stream>),
+    max_lag_s: f64,
+) -> Option<Offset> {
+    let w = ALIGN_WINDOW_S;
+    let (pa, wa) = (head(phone.0, w), head(watch.0, w));
+    estimate(&pa, &wa, max_lag_s).or_else(|| {
+        let pg = head(phone.1?, w);
+        let wg = head(watch.1?, w);
+        estimate_short((&pa, &pg), (&wa, &wg), max_lag_s)
+    })
+}
+
 /// Estimates the watch's clock offset from the phone's, or None when the streams do not
 /// overlap enough (under 30 s).
 pub fn estimate(phone_acc: &Stream, watch_acc: &Stream, max_lag_s: f64) -> Option<Offset> {
@@ -205,6 +247,22 @@ mod tests {
             s[3].push(t + offset, &[0.3 * m + swing, 0.0, 0.0]);
         }
         s
+    }
+
+    #[test]
+    fn the_head_is_the_first_minutes_from_the_first_sample() {
+        let mut s = Stream::xyz(SensorKind::Accelerometer);
+        for i in 0..1000 {
+            s.push(50.0 + i as f64, &[i as f64, 0.0, 0.0]);
+        }
+        let h = head(&s, ALIGN_WINDOW_S);
+        assert_eq!(h.len(), 601);
+        assert_eq!(h.t[600], 650.0);
+        assert_eq!(h.row(600)[0], 600.0);
+        assert!(matches!(
+            head(&h, ALIGN_WINDOW_S),
+            std::borrow::Cow::Borrowed(_)
+        ));
     }
 
     #[test]

@@ -40,49 +40,63 @@ pub fn read(dir: &Path) -> Result<Recording> {
     Ok(rec)
 }
 
-/// The folder's ground truth (`truth_*.csv`) into `rec`.
+/// The folder's ground truth (`truth_*.csv`) into `rec`, row by row (a day's walk has a
+/// true position per step: only the numbers are kept).
 pub fn read_truth(dir: &Path, rec: &mut Recording) -> Result<()> {
     if let Some(steps) = super::text::find_in(dir, "truth_steps.csv") {
-        let t = Table::read(&steps)?;
-        let c = t.need("t", "t")?;
-        rec.truth.steps = Some(
-            t.rows
-                .iter()
-                .map(|(n, f)| t.f64(*n, f, c, "t"))
-                .collect::<Result<_>>()?,
-        );
+        let mut out = Vec::new();
+        let mut col = None;
+        Table::scan(&steps, &mut |t, n, f| {
+            let c = match col {
+                Some(c) => c,
+                None => *col.insert(t.need("t", "t")?),
+            };
+            out.push(t.number(n, f[c], "t")?);
+            Ok(())
+        })?
+        .need("t", "t")?;
+        rec.truth.steps = Some(out);
     }
     if let Some(pos) = super::text::find_in(dir, "truth_positions.csv") {
-        let t = Table::read(&pos)?;
         let e = "t,x,y[,heading][,floor]";
-        let (ct, cx, cy) = (t.need("t", e)?, t.need("x", e)?, t.need("y", e)?);
-        let cf = t.col("floor");
-        let mut w: Vec<Waypoint> = t
-            .rows
-            .iter()
-            .map(|(n, f)| {
-                let floor = match cf {
-                    Some(c) => {
-                        let v = t.f64(*n, f, c, "floor")?;
-                        if v.fract() != 0.0 || v.abs() > 1000.0 {
-                            return Err(Error::parse(
-                                &pos,
-                                *n,
-                                format!("floor {v} is not a whole floor number"),
-                            ));
-                        }
-                        Some(v as i32)
+        let mut w: Vec<Waypoint> = Vec::new();
+        let mut cols = None;
+        let table = Table::scan(&pos, &mut |t, n, f| {
+            let (ct, cx, cy, cf) = match cols {
+                Some(c) => c,
+                None => *cols.insert((
+                    t.need("t", e)?,
+                    t.need("x", e)?,
+                    t.need("y", e)?,
+                    t.col("floor"),
+                )),
+            };
+            let floor = match cf {
+                Some(c) => {
+                    let v = t.number(n, f[c], "floor")?;
+                    if v.fract() != 0.0 || v.abs() > 1000.0 {
+                        return Err(Error::parse(
+                            &pos,
+                            n,
+                            format!("floor {v} is not a whole floor number"),
+                        ));
                     }
-                    None => None,
-                };
-                Ok(Waypoint {
-                    t: t.f64(*n, f, ct, "t")?,
-                    x: t.f64(*n, f, cx, "x")?,
-                    y: t.f64(*n, f, cy, "y")?,
-                    floor,
-                })
-            })
-            .collect::<Result<_>>()?;
+                    Some(v as i32)
+                }
+                None => None,
+            };
+            w.push(Waypoint {
+                t: t.number(n, f[ct], "t")?,
+                x: t.number(n, f[cx], "x")?,
+                y: t.number(n, f[cy], "y")?,
+                floor,
+            });
+            Ok(())
+        })?;
+        // A header without rows is checked too.
+        for c in ["t", "x", "y"] {
+            table.need(c, e)?;
+        }
         w.sort_by(|a, b| a.t.total_cmp(&b.t));
         // The true positions are every step (the simulator's): their path is the walked
         // distance, so step-length models can be fitted and scored on simulated walks.

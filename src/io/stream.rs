@@ -64,8 +64,14 @@ pub struct Streamed {
 }
 
 /// Opens `path` for streaming the samples of `kinds` (the others are not parsed); `None`
-/// when its format has no streaming reader.
-pub fn open(path: &Path, format: Option<Format>, kinds: &[SensorKind]) -> Result<Option<Streamed>> {
+/// when its format has no streaming reader. With `truth` a folder's ground truth is read
+/// too (a simulated walk's is a position per step: read it only when it is used).
+pub fn open(
+    path: &Path,
+    format: Option<Format>,
+    kinds: &[SensorKind],
+    truth: bool,
+) -> Result<Option<Streamed>> {
     if !(path.is_file() || path.is_dir()) {
         return Ok(None);
     }
@@ -94,7 +100,9 @@ pub fn open(path: &Path, format: Option<Format>, kinds: &[SensorKind]) -> Result
             rec.notes
                 .push("watch.csv not read (this command streams the phone alone)".into());
         }
-        super::folder::read_truth(path, &mut rec)?;
+        if truth {
+            super::folder::read_truth(path, &mut rec)?;
+        }
         rec
     } else {
         phone
@@ -104,6 +112,61 @@ pub fn open(path: &Path, format: Option<Format>, kinds: &[SensorKind]) -> Result
         rec,
         source: Box::new(reader),
     }))
+}
+
+/// The second device's samples of `kinds`, on its own clock, for a recording folder with a
+/// `watch.csv`; `None` for other formats or without a watch.
+pub fn open_watch(
+    path: &Path,
+    format: Option<Format>,
+    kinds: &[SensorKind],
+) -> Result<Option<Box<dyn SampleSource>>> {
+    let format = match format {
+        Some(f) => f,
+        None if path.is_dir() => super::detect::detect(path)?,
+        None => return Ok(None),
+    };
+    let Some(watch) = (format == Format::Folder)
+        .then(|| super::text::find_in(path, "watch.csv"))
+        .flatten()
+    else {
+        return Ok(None);
+    };
+    let (mut reader, _) = super::csv::CsvReader::new(&watch, super::text::open_lines(&watch)?)?;
+    reader.only(kinds);
+    Ok(Some(Box::new(reader)))
+}
+
+/// The first `secs` of each of `kinds` from `source` (each from its own first sample), as
+/// streams: rows are read until every sensor is past its first `secs` or the source ends.
+pub fn read_head(
+    source: &mut dyn SampleSource,
+    kinds: &[SensorKind],
+    secs: f64,
+) -> Result<Vec<crate::recording::Stream>> {
+    let mut out: Vec<crate::recording::Stream> = kinds
+        .iter()
+        .map(|&k| crate::recording::Stream::xyz(k))
+        .collect();
+    let mut done = vec![false; kinds.len()];
+    let mut row = Vec::new();
+    while !done.iter().all(|&d| d) {
+        row.clear();
+        let more = source.next_row(&mut row)?;
+        for s in &row {
+            let Some(i) = kinds.iter().position(|&k| k == s.kind) else {
+                continue;
+            };
+            match out[i].t.first() {
+                Some(&t0) if s.t - t0 > secs => done[i] = true,
+                _ => out[i].push(s.t, &s.v[..s.n.min(3)]),
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    Ok(out)
 }
 
 /// Merges samples of several sensors that arrive roughly in time order into exact time

@@ -6,6 +6,9 @@ use std::path::{Path, PathBuf};
 use super::text::{lines, load, parse_f64};
 use crate::error::{Error, Result};
 
+/// What [`Table::scan`] calls per data row: the table (its header), the line, the fields.
+pub type RowFn<'a> = dyn FnMut(&Table, usize, &[&str]) -> Result<()> + 'a;
+
 pub struct Table {
     pub path: PathBuf,
     /// Column names, trimmed and lower-cased.
@@ -23,8 +26,25 @@ impl Table {
 
     /// Parses text already in memory; `path` names it in messages.
     pub fn parse(path: &Path, data: &[u8]) -> Result<Table> {
-        let mut header: Option<Vec<String>> = None;
         let mut rows = Vec::new();
+        let mut t = Self::scan_text(path, data, &mut |_, n, fields| {
+            rows.push((n, fields.iter().map(|f| f.to_string()).collect()));
+            Ok(())
+        })?;
+        t.rows = rows;
+        Ok(t)
+    }
+
+    /// Reads `path` (plain or gzip) row by row: `f(table, line, fields)` for each data row,
+    /// nothing kept (the returned table has the header and no rows). For long tables.
+    pub fn scan(path: &Path, f: &mut RowFn<'_>) -> Result<Table> {
+        let data = load(path)?;
+        Self::scan_text(path, &data, f)
+    }
+
+    fn scan_text(path: &Path, data: &[u8], f: &mut RowFn<'_>) -> Result<Table> {
+        let mut table: Option<Table> = None;
+        let mut fields: Vec<&str> = Vec::new();
         for (n, line) in lines(data) {
             let text = std::str::from_utf8(line)
                 .map_err(|_| Error::parse(path, n, "not UTF-8 text"))?
@@ -32,30 +52,32 @@ impl Table {
             if text.is_empty() || text.starts_with('#') {
                 continue;
             }
-            let fields: Vec<String> = text.split(',').map(|f| f.trim().to_string()).collect();
-            match &header {
-                None => header = Some(fields.iter().map(|f| f.to_lowercase()).collect()),
-                Some(h) if fields.len() != h.len() => {
+            fields.clear();
+            fields.extend(text.split(',').map(|f| f.trim()));
+            match &table {
+                None => {
+                    table = Some(Table {
+                        path: path.to_path_buf(),
+                        header: fields.iter().map(|f| f.to_lowercase()).collect(),
+                        rows: Vec::new(),
+                    })
+                }
+                Some(t) if fields.len() != t.header.len() => {
                     return Err(Error::parse(
                         path,
                         n,
                         format!(
                             "{} fields, but the header has {} ({})",
                             fields.len(),
-                            h.len(),
-                            h.join(",")
+                            t.header.len(),
+                            t.header.join(",")
                         ),
                     ));
                 }
-                Some(_) => rows.push((n, fields)),
+                Some(t) => f(t, n, &fields)?,
             }
         }
-        let header = header.ok_or_else(|| Error::invalid(path, "empty: no header line"))?;
-        Ok(Table {
-            path: path.to_path_buf(),
-            header,
-            rows,
-        })
+        table.ok_or_else(|| Error::invalid(path, "empty: no header line"))
     }
 
     /// The index of a column, if present.
@@ -79,6 +101,11 @@ impl Table {
 
     /// A field as a finite number.
     pub fn f64(&self, line: usize, fields: &[String], col: usize, what: &str) -> Result<f64> {
-        parse_f64(&self.path, line, fields[col].as_bytes(), what)
+        self.number(line, &fields[col], what)
+    }
+
+    /// A field's text as a finite number.
+    pub fn number(&self, line: usize, field: &str, what: &str) -> Result<f64> {
+        parse_f64(&self.path, line, field.as_bytes(), what)
     }
 }

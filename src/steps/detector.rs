@@ -493,13 +493,30 @@ pub fn detect_in_stream(acc: &Stream, settings: &DetectorSettings) -> Result<Vec
 }
 
 /// The detector over samples read as they come ([`crate::io::stream`]): the same steps
-/// as [`detect_steps`] on the whole recording, in memory that does not grow with it.
+/// as [`detect_steps`] on the whole recording, keeping the steps, not the samples (see
+/// [`detect_streamed_each`] to keep neither).
 /// `kinds` are the sensors the source gives (a gyroscope among them is waited for).
 pub fn detect_streamed(
     source: &mut dyn crate::io::stream::SampleSource,
     kinds: &[SensorKind],
     settings: &DetectorSettings,
 ) -> Result<Vec<Step>> {
+    let mut steps = Vec::new();
+    detect_streamed_each(source, kinds, settings, &mut |s| {
+        steps.push(s);
+        Ok(())
+    })?;
+    Ok(steps)
+}
+
+/// [`detect_streamed`] handing each step to `f` as it is found (in time order), keeping
+/// none.
+pub fn detect_streamed_each(
+    source: &mut dyn crate::io::stream::SampleSource,
+    kinds: &[SensorKind],
+    settings: &DetectorSettings,
+    f: &mut dyn FnMut(Step) -> Result<()>,
+) -> Result<()> {
     use crate::io::stream::{MAX_WAIT_S, TimeMerge};
     let mut d = StepDetector::new(settings.clone())?;
     // The gyroscope first at equal times, as detect_with_gyro has it.
@@ -520,13 +537,16 @@ pub fn detect_streamed(
                 SensorKind::Gyroscope => d.push_gyro(s.t, s.xyz()),
                 _ => d.push(s.t, s.xyz(), &mut out),
             }
+            for st in out.drain(..) {
+                f(st)?;
+            }
         }
         if !more {
             break;
         }
     }
     d.finish(&mut out);
-    Ok(out)
+    out.into_iter().try_for_each(f)
 }
 
 /// The detector over an accelerometer stream and, for the handling gate, a gyroscope

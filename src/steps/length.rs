@@ -186,14 +186,22 @@ impl Profile {
         height_m: Option<f64>,
         person: Option<&str>,
     ) -> Result<()> {
-        let terms = self
-            .model
-            .terms(steps, height_m.or(self.height_m), self.alpha)?;
-        let k = self.k_for(person);
-        for (s, g) in steps.iter_mut().zip(terms) {
-            s.length_m = g.map(|g| k * g);
+        let l = self.for_walker(height_m, person)?;
+        for s in steps {
+            s.length_m = l.of(s);
         }
         Ok(())
+    }
+
+    /// The profile's model for one walker (`height_m` wins over the profile's height), for
+    /// steps one at a time: what [`Self::apply`] gives each step.
+    pub fn for_walker(&self, height_m: Option<f64>, person: Option<&str>) -> Result<StepLength> {
+        Ok(StepLength {
+            model: self.model,
+            k: self.k_for(person),
+            h: self.model.height(height_m.or(self.height_m))?,
+            alpha: self.alpha,
+        })
     }
 }
 

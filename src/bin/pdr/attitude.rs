@@ -161,6 +161,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 pdr::SensorKind::Accelerometer,
                 pdr::SensorKind::Magnetometer,
             ],
+            false,
         )?
     {
         let mut out = crate::common::OutputStream::create(a.output.as_deref())?;

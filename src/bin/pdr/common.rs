@@ -34,11 +34,17 @@ pub fn open_samples(
     path: &Path,
     format: Option<pdr::Format>,
     kinds: &[pdr::SensorKind],
+    truth: bool,
 ) -> Result<Option<pdr::io::stream::Streamed>, Error> {
-    if IGNORED.get().is_some_and(|k| !k.is_empty()) || ONLY.get().is_some_and(|o| o.is_some()) {
+    if !can_stream() {
         return Ok(None);
     }
-    pdr::io::stream::open(path, format, kinds)
+    pdr::io::stream::open(path, format, kinds, truth)
+}
+
+/// Whether no `--ignore-sensor` or `--device` asks for another view of the recording.
+pub fn can_stream() -> bool {
+    !(IGNORED.get().is_some_and(|k| !k.is_empty()) || ONLY.get().is_some_and(|o| o.is_some()))
 }
 
 /// [`read`] of only what `want` asks for (see [`pdr::io::Want`]).

@@ -62,7 +62,8 @@ turn_right (the phone turns ≥ 60° about the vertical at ≥ 30°/s, from the 
 accelerometer: no magnetometer needed), stand_up / sit_down (a phone in a pocket: its tilt \
 before or after a walking bout differs from the walking one by ≥ 20°), stairs_up / \
 stairs_down (barometer, ≥ 0.25 hPa within 8 s). What could not be detected (no watch, no \
-barometer) is said on stderr."
+barometer) is said on stderr. pdr's CSV and recording folders are read as they stream \
+(memory does not grow with the recording); the watch's clock comes from the first 10 minutes."
 )]
 pub struct Args {
     pub path: PathBuf,
@@ -87,8 +88,22 @@ fn go(a: Args) -> pdr::Result<()> {
         a.output.as_deref(),
         if a.json { &["json"] } else { &["csv"] },
     )?;
-    let rec = crate::common::read(&a.path, a.format.0)?;
-    let d = detect(&rec, &a.opts)?;
+    let mut s = EventSettings::default();
+    a.opts.apply(&mut s)?;
+    // pdr's CSV and folders stream (memory that does not grow with the recording).
+    let streamed = match crate::common::can_stream() {
+        true => pdr::events::detect::detect_streamed(
+            &a.path,
+            a.format.0,
+            &s,
+            &Options::default().settings.steps,
+        )?,
+        false => None,
+    };
+    let d = match streamed {
+        Some((_, d)) => d,
+        None => detect(&crate::common::read(&a.path, a.format.0)?, &a.opts)?,
+    };
     for n in &d.notes {
         eprintln!("note: {n}");
     }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use pdr::steps::detector::detect_streamed;
+use pdr::steps::detector::detect_streamed_each;
 use pdr::steps::{Profile, detect_steps};
 
 #[derive(clap::Args)]
@@ -41,52 +41,77 @@ fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let settings = a.step.load()?;
     let kinds = [pdr::SensorKind::Accelerometer, pdr::SensorKind::Gyroscope];
-    let (rec, mut steps) = match crate::common::open_samples(&a.path, a.format.0, &kinds)? {
-        Some(mut s) => {
-            let steps = detect_streamed(s.source.as_mut(), &s.kinds, &settings)?;
-            (s.rec, steps)
-        }
-        None => {
-            let rec = crate::common::read(&a.path, a.format.0)?;
-            let steps = detect_steps(&rec, &settings)?;
-            (rec, steps)
-        }
+    let streamed = crate::common::open_samples(&a.path, a.format.0, &kinds, true)?;
+    let (rec, mut source) = match streamed {
+        Some(s) => (s.rec, Some((s.source, s.kinds))),
+        None => (crate::common::read(&a.path, a.format.0)?, None),
     };
-    if let Some(p) = &a.profile {
-        let prof = Profile::load(p)?;
-        let person = rec.meta.extra.get("person").map(String::as_str);
-        prof.apply(&mut steps, a.height.or(rec.meta.person_height_m), person)?;
-    }
-    if a.output.is_some() {
-        let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
-        let mut text = String::from("t,frequency_hz,acc_range,length_m\n");
-        for s in &steps {
-            text.push_str(&format!(
+    let length = match &a.profile {
+        Some(p) => {
+            let person = rec.meta.extra.get("person").map(String::as_str);
+            Some(Profile::load(p)?.for_walker(a.height.or(rec.meta.person_height_m), person)?)
+        }
+        None => None,
+    };
+    // Rows are written as the steps come; only their frequencies are kept (the median).
+    let mut out = match &a.output {
+        Some(o) => {
+            let mut out = crate::common::OutputStream::create(Some(o))?;
+            out.write("t,frequency_hz,acc_range,length_m\n")?;
+            Some(out)
+        }
+        None => None,
+    };
+    let (mut count, mut freqs, mut first, mut last, mut total) =
+        (0usize, Vec::new(), None, None, 0.0);
+    let mut row = String::new();
+    let mut each = |mut s: pdr::steps::Step| -> pdr::Result<()> {
+        if let Some(l) = &length {
+            s.length_m = l.of(&s);
+        }
+        count += 1;
+        freqs.extend(s.frequency_hz);
+        first.get_or_insert(s.t);
+        last = Some(s.t);
+        total += s.length_m.unwrap_or(0.0);
+        if let Some(out) = &mut out {
+            let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
+            row.clear();
+            row.push_str(&format!(
                 "{:.4},{},{:.4},{}\n",
                 s.t,
                 opt(s.frequency_hz),
                 s.acc_range,
                 opt(s.length_m)
             ));
+            out.write(&row)?;
         }
-        crate::common::write_output(a.output.as_deref(), &text, "the steps")?;
+        Ok(())
+    };
+    let found = match &mut source {
+        Some((src, kinds)) => detect_streamed_each(src.as_mut(), kinds, &settings, &mut each),
+        None => detect_steps(&rec, &settings).and_then(|st| st.into_iter().try_for_each(&mut each)),
+    };
+    if let Err(e) = found {
+        if let Some(o) = out {
+            o.abandon();
+        }
+        return Err(e);
     }
-    let freqs: Vec<f64> = steps.iter().filter_map(|s| s.frequency_hz).collect();
-    let mut f2 = freqs.clone();
-    let cadence = pdr::summary::median(&mut f2);
+    if let Some(o) = out {
+        o.finish("the steps")?;
+    }
+    let cadence = pdr::summary::median(&mut freqs);
     // The first step after each pause has no length (see `LengthModel::terms`).
-    let distance: Option<f64> = a
-        .profile
-        .is_some()
-        .then(|| steps.iter().filter_map(|s| s.length_m).sum());
-    let duration = match (steps.first(), steps.last()) {
-        (Some(a), Some(b)) => b.t - a.t,
+    let distance: Option<f64> = a.profile.is_some().then_some(total);
+    let duration = match (first, last) {
+        (Some(a), Some(b)) => b - a,
         _ => 0.0,
     };
     if a.json {
         let v = serde_json::json!({
             "path": rec.source.display().to_string(),
-            "count": steps.len(),
+            "count": count,
             "cadence_hz": cadence,
             "walking_s": duration,
             "distance_m": distance,
@@ -97,7 +122,7 @@ fn go(a: Args) -> pdr::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
     } else {
         println!("{}", rec.source.display());
-        println!("  steps        {}", steps.len());
+        println!("  steps        {count}");
         if let Some(c) = cadence {
             println!("  cadence      {c:.2} Hz (median)");
         }

@@ -57,6 +57,7 @@ fn go(a: Args) -> pdr::Result<()> {
                 pdr::SensorKind::Magnetometer,
                 pdr::SensorKind::Pressure,
             ],
+            true,
         )?
     } else {
         None
