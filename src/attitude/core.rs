@@ -61,6 +61,10 @@ pub(crate) struct Core {
     sums: RunningSums,
     /// The gyroscope bias learnt in still periods, rad/s.
     pub(crate) bias: Vector3<f64>,
+    /// ... and while standing with the phone in a swaying hand.
+    standing: super::standing_bias::StandingBias,
+    /// The current run of gated magnetometer samples: its start and Σ|m|, Σ|m|², Σdip, n.
+    gated_run: Option<(f64, f64, f64, f64, f64)>,
 }
 
 impl Core {
@@ -83,15 +87,20 @@ impl Core {
             still_acc: VecDeque::new(),
             sums: RunningSums::default(),
             bias: Vector3::zeros(),
+            standing: Default::default(),
+            gated_run: None,
         })
     }
 
     /// An accelerometer sample's magnitude, for the still test.
     pub(crate) fn note_acc(&mut self, t: f64, a: &Vector3<f64>) {
+        let n = a.norm();
+        if self.s.standing_gyro_bias {
+            self.standing.acc(a, n);
+        }
         if !self.s.still_gyro_bias {
             return;
         }
-        let n = a.norm();
         self.still_acc.push_back((t, n));
         self.sums.a += n;
         self.sums.a2 += n * n;
@@ -132,9 +141,11 @@ impl Core {
 
     /// A gyroscope sample less the bias learnt so far; while the phone lies or is held
     /// still (every axis's rate steady and small over the last second, |a| steady), the
-    /// bias follows the mean rate (time constant [`BIAS_TAU_S`]).
+    /// bias follows the mean rate (time constant [`BIAS_TAU_S`]); while the walker stands
+    /// with it in a swaying hand, the mean over several seconds
+    /// ([`super::standing_bias`]).
     pub(crate) fn unbias(&mut self, t: f64, w: [f64; 3]) -> [f64; 3] {
-        if !self.s.still_gyro_bias {
+        if !self.s.still_gyro_bias && !self.s.standing_gyro_bias {
             return w;
         }
         let w = Vector3::from(w);
@@ -143,7 +154,22 @@ impl Core {
             self.still_gyro.clear();
             self.sums.w = Vector3::zeros();
             self.sums.w2 = Vector3::zeros();
+            self.standing.reset();
         }
+        if self.s.standing_gyro_bias
+            && let Some(m) = self.standing.gyro(t, &w)
+        {
+            self.bias += (m - self.bias) * self.standing.gain();
+        }
+        if self.s.still_gyro_bias {
+            self.still(t, dt, w);
+        }
+        let c = w - self.bias;
+        [c.x, c.y, c.z]
+    }
+
+    /// The still-period test over the last [`STILL_S`] (see [`Self::unbias`]).
+    fn still(&mut self, t: f64, dt: f64, w: Vector3<f64>) {
         self.still_gyro.push_back((t, w));
         self.sums.w += w;
         self.sums.w2 += w.component_mul(&w);
@@ -179,8 +205,6 @@ impl Core {
                 self.bias += k * (mean - self.bias);
             }
         }
-        let c = w - self.bias;
-        [c.x, c.y, c.z]
     }
 
     /// Skips the initial averaging: the filter starts from a known field.
@@ -312,6 +336,36 @@ impl Core {
             var.sqrt()
         });
         (dt, sd)
+    }
+
+    /// A magnetometer sample the gates passed (`false`) or refused (`true`). After a run of
+    /// refused samples at least `field_reset_s` long whose |m| is steady (sd under 15 % of
+    /// its mean), the field itself has changed (a phone that recalibrates its magnetometer
+    /// after the app starts, a new building part), not a local disturbance: returns the
+    /// new reference (the run's mean magnitude and dip), which the caller adopts with a
+    /// heading as uncertain as at the start.
+    pub(crate) fn gated(&mut self, t: f64, refused: bool, norm: f64, dip: f64) -> Option<FieldRef> {
+        let secs = self.s.field_reset_s;
+        if secs <= 0.0 || !refused {
+            self.gated_run = None;
+            return None;
+        }
+        let r = self.gated_run.get_or_insert((t, 0.0, 0.0, 0.0, 0.0));
+        r.1 += norm;
+        r.2 += norm * norm;
+        r.3 += dip;
+        r.4 += 1.0;
+        if t - r.0 < secs || r.4 < 10.0 {
+            return None;
+        }
+        let mean = r.1 / r.4;
+        let sd = (r.2 / r.4 - mean * mean).max(0.0).sqrt();
+        let dip = r.3 / r.4;
+        self.gated_run = None;
+        (sd < 0.15 * mean).then_some(FieldRef {
+            magnitude: mean,
+            dip,
+        })
     }
 
     /// After an accepted magnetometer update: the field reference follows the measured

@@ -94,6 +94,16 @@ pub struct EkfSettings {
     /// 0.02 rad/s and |a| within 0.1 m/s² over 1 s, the mean rate under 0.1 rad/s) and
     /// subtract it.
     pub still_gyro_bias: bool,
+    /// ... and while the walker stands holding the phone in a swaying hand (8 s without
+    /// walking, every axis within 0.2 rad/s and |a| within 0.4 m/s² per second, a mean
+    /// rate under 0.12 rad/s that gravity did not follow).
+    pub standing_gyro_bias: bool,
+    /// A field that differs from the reference beyond the gates for this long with a
+    /// steady magnitude (sd under 15 %) becomes the reference, and the heading is let go
+    /// to follow it (a phone that recalibrates its magnetometer while a recording starts,
+    /// as the figure-eight waving at the start of the IPIN logfiles makes Android do),
+    /// deviation filter only, s; 0: never.
+    pub field_reset_s: f64,
     /// The gyroscope's bias as a state of the filter (deviation filter only): its initial
     /// sd, rad/s per axis; 0: no bias state. Gravity makes the horizontal part observable,
     /// the magnetometer the vertical part.
@@ -130,6 +140,8 @@ impl Default for EkfSettings {
             init_window_s: 0.5,
             init_sd: 0.3,
             still_gyro_bias: true,
+            standing_gyro_bias: true,
+            field_reset_s: 30.0,
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
         }
@@ -160,6 +172,8 @@ impl EkfSettings {
             init_window_s: 0.5,
             init_sd: 0.1,
             still_gyro_bias: false,
+            standing_gyro_bias: false,
+            field_reset_s: 0.0,
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
         }

@@ -151,7 +151,12 @@ impl DeviationEkf {
         let m_n = r_nb * m;
         let dip = (-m_n[2] / norm).clamp(-1.0, 1.0).asin();
         let f = self.core.field;
-        let Some(inflate) = self.core.s.mag_gates(f, norm, dip, stability) else {
+        let gates = self.core.s.mag_gates(f, norm, dip, stability);
+        if let Some(field) = self.core.gated(t, gates.is_none(), norm, dip) {
+            self.core.field = field;
+            self.p[(2, 2)] = self.p[(2, 2)].max(1.0);
+        }
+        let Some(inflate) = gates else {
             self.core.stats.mag_gated += 1;
             return;
         };
@@ -306,6 +311,45 @@ mod tests {
         let d = DIP.to_radians();
         let m = q.inverse() * Vector3::new(0.0, B * d.cos(), -B * d.sin());
         ([g[0], g[1], g[2]], [m[0], m[1], m[2]])
+    }
+
+    /// A phone whose magnetometer reads 90 µT in a wrong direction for its first 5 s (an
+    /// offset Android has not yet calibrated away), then the true 42 µT field: after
+    /// `field_reset_s` of refused samples the new field is the reference and the heading
+    /// follows it to north; without the reset the filter never looks at it again.
+    #[test]
+    fn a_field_that_changes_for_good_becomes_the_reference() {
+        let q = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.7);
+        let (g, m) = still(&q);
+        // The first field: 90 µT turned 150° about the vertical (the true one is over 50 %
+        // off it: refused).
+        let turn = UnitQuaternion::from_euler_angles(0.0, 0.0, 150f64.to_radians());
+        let wrong = q.inverse() * (turn * (q * Vector3::from(m))) * (90.0 / B);
+        for (reset, expect_north) in [(30.0, true), (0.0, false)] {
+            let s = EkfSettings {
+                field_reset_s: reset,
+                ..EkfSettings::default()
+            };
+            let mut f = DeviationEkf::new(s).unwrap();
+            for i in 0..(100 * 90) {
+                let t = i as f64 * 0.01;
+                f.gyro(t, [0.0; 3]);
+                f.acc(t, g);
+                let mm = if t < 5.0 {
+                    [wrong[0], wrong[1], wrong[2]]
+                } else {
+                    m
+                };
+                f.mag(t, mm);
+            }
+            let yaw = quat::yaw_between(&f.attitude().unwrap(), &q).to_degrees();
+            if expect_north {
+                assert!(yaw < 2.0, "reset: {yaw}° from north");
+                assert!((f.field().magnitude - B).abs() < 2.0, "{:?}", f.field());
+            } else {
+                assert!(yaw > 100.0, "no reset: {yaw}°");
+            }
+        }
     }
 
     #[test]
@@ -473,6 +517,7 @@ mod six_axis_tests {
         for (still_bias, drift_max) in [(true, 1.0), (false, 60.0)] {
             let s = EkfSettings {
                 still_gyro_bias: still_bias,
+                standing_gyro_bias: false,
                 ..EkfSettings::default()
             };
             let mut f = Filter::new(&s).unwrap();

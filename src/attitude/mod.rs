@@ -16,6 +16,7 @@ pub(crate) mod quat;
 pub mod run;
 #[cfg(feature = "sdp")]
 pub mod sdp;
+mod standing_bias;
 
 pub use calibration::Calibration;
 pub use ekf::{AttitudeEkf, AttitudeEkf as QuaternionEkf, EkfSettings, EkfStats, FieldRef};
