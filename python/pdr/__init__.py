@@ -11,7 +11,7 @@ The Python face of the pdr library (Rust): numpy arrays in and out, SI units ins
     run.best.to_pandas()
     pdr.evaluate_track(["site1/"], map="auto")    # the statistics of `pdr eval track --json`
 
-Streaming: ``AttitudeFilter``, ``StepDetector``, ``Tracker``. Batch on a Dask cluster:
+Streaming: ``AttitudeFilter``, ``StepDetector``, ``EventDetector``, ``Tracker``. Batch on a Dask cluster:
 ``pdr.batch.evaluate(paths, map=..., client=client)``.
 """
 
@@ -19,6 +19,7 @@ from . import _pdr, batch
 from .attitude import Attitude, AttitudeFilter, attitude, attitude_error, estimate_attitude
 from .errors import BadInput, InvalidArray, MissingSensor, NoTruth, PdrError, ReadError, SettingsError
 from .evaluate import evaluate_steps, evaluate_track
+from .events import Detected, Event, EventDetector, detect_events
 from .recording import Device, Recording, Stream, Truth, find_recordings, read, simulate
 from .settings import Settings
 from .steps import Step, StepDetector, Steps, detect_steps
@@ -43,7 +44,10 @@ __all__ = [
     "AttitudeFilter",
     "AttitudeUpdate",
     "BadInput",
+    "Detected",
     "Device",
+    "Event",
+    "EventDetector",
     "InvalidArray",
     "Map",
     "MissingSensor",
@@ -68,6 +72,7 @@ __all__ = [
     "attitude",
     "attitude_error",
     "batch",
+    "detect_events",
     "detect_steps",
     "estimate_attitude",
     "evaluate_steps",

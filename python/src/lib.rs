@@ -11,6 +11,7 @@ mod arrays;
 mod attitude;
 mod errors;
 mod eval;
+mod events;
 mod recording;
 mod settings;
 mod steps;
@@ -32,6 +33,8 @@ fn _pdr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<steps::StepDetector>()?;
     m.add_function(wrap_pyfunction!(steps::detect_steps, m)?)?;
     m.add_function(wrap_pyfunction!(steps::recording_steps, m)?)?;
+    m.add_class::<events::EventDetector>()?;
+    m.add_function(wrap_pyfunction!(events::detect_events, m)?)?;
     m.add_class::<track::Map>()?;
     m.add_class::<track::Tracker>()?;
     m.add_function(wrap_pyfunction!(track::load_map, m)?)?;
