@@ -12,6 +12,8 @@ use crate::settings::resolve;
 
 /// An event as a tuple: t (s, the phone's clock), type, confidence.
 type EventTuple = (f64, String, f64);
+/// The events, the watch's clock offset and its confidence, the notes.
+type DetectedTuple = (Vec<EventTuple>, Option<f64>, Option<f64>, Vec<String>);
 
 fn tuples(e: Vec<pdr::events::Event>) -> Vec<EventTuple> {
     e.into_iter().map(|e| (e.t, e.kind, e.confidence)).collect()
@@ -25,7 +27,7 @@ pub fn detect_events(
     rec: &Recording,
     preset: &str,
     overrides: &str,
-) -> PyResult<(Vec<EventTuple>, Option<f64>, Option<f64>, Vec<String>)> {
+) -> PyResult<DetectedTuple> {
     let s = resolve(preset, overrides, false).or_py()?;
     let r = rec.rec.clone();
     let d = py
