@@ -111,7 +111,13 @@ fn table<T: serde::Serialize>(file: &str, name: &str, default: &T, preset: Optio
         if let Some(p) = &p {
             out.push_str(&format!("{} | ", value(&p[k])));
         }
-        out.push_str(&format!("{} | {meaning} |\n", unit(k, &meaning)));
+        // A switch has no unit, whatever its text mentions.
+        let u = if v.is_boolean() {
+            ""
+        } else {
+            unit(k, &meaning)
+        };
+        out.push_str(&format!("{u} | {meaning} |\n"));
     }
     out
 }

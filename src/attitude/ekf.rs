@@ -91,11 +91,11 @@ pub struct EkfSettings {
     /// Initial standard deviation of each quaternion component.
     pub init_sd: f64,
     /// Learn the gyroscope's bias while the phone is still (every axis steady within
-    /// 0.02 rad/s and |a| within 0.1 m/s² over 1 s, the mean rate under 0.1 rad/s) and
+    /// 0.035 rad/s and |a| within 0.2 m/s² over 1 s, the mean rate under 0.15 rad/s) and
     /// subtract it.
     pub still_gyro_bias: bool,
-    /// ... and while the walker stands holding the phone in a swaying hand (8 s without
-    /// walking, every axis within 0.2 rad/s and |a| within 0.4 m/s² per second, a mean
+    /// Learn it too while the walker stands holding the phone in a swaying hand (8 s without
+    /// walking, every axis within 0.3 rad/s and |a| within 0.4 m/s² per second, a mean
     /// rate under 0.12 rad/s that gravity did not follow).
     pub standing_gyro_bias: bool,
     /// A field that differs from the reference beyond the gates for this long with a

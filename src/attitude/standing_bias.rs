@@ -1,5 +1,5 @@
 //! The gyroscope's bias while the walker stands holding the phone: the hand sways (rates
-//! of ±0.1-0.2 rad/s) but does not turn the phone on the whole, so over several seconds
+//! of ±0.1-0.3 rad/s) but does not turn the phone on the whole, so over several seconds
 //! without walking the mean rate is the bias. Measured on the IPIN 2023 logfiles, whose
 //! phones stand in a hand for 20-30 s before each walk with biases of 0.04-0.09 rad/s and
 //! a sway too large for the still-period test ([`super::core`]: 0.035 rad/s). One-second
@@ -20,7 +20,7 @@ const BLOCK_S: f64 = 1.0;
 /// Calm blocks in a row before the mean is taken (and the averaging time constant).
 pub(crate) const BLOCKS: usize = 8;
 /// Largest per-axis rate sd within a calm block, rad/s.
-const GYRO_SD: f64 = 0.2;
+const GYRO_SD: f64 = 0.3;
 /// Largest |a| sd within a calm block, m/s².
 const ACC_SD: f64 = 0.4;
 /// Largest mean rate taken as a bias, rad/s (7°/s).
