@@ -67,6 +67,17 @@ pub fn sensor<const N: usize>(kind: pdr::SensorKind, t: f64, v: Vec<f64>) -> PyR
     }
 }
 
+/// A streaming sample's time: not before the last one (which it becomes).
+pub fn in_order(last: &mut f64, t: f64, what: &str) -> PyResult<()> {
+    if t < *last {
+        return Err(bad_array(format!(
+            "{what}: time goes backwards ({t} s after {last} s); give each sensor's samples in time order"
+        )));
+    }
+    *last = t;
+    Ok(())
+}
+
 /// One sample's values: finite, `N` of them.
 pub fn sample<const N: usize>(t: f64, v: Vec<f64>, what: &str) -> PyResult<[f64; N]> {
     if !t.is_finite() {

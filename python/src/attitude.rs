@@ -7,7 +7,7 @@ use pyo3::types::PyDict;
 use pdr::attitude::{self, AttitudeFilter as Filter, EkfStats};
 
 use crate::arrays::{mat, rows, sensor, times, vec1};
-use crate::errors::{OrPy, bad_array};
+use crate::errors::OrPy;
 use crate::recording::Recording;
 use crate::settings::resolve;
 
@@ -22,13 +22,7 @@ pub struct AttitudeFilter {
 
 impl AttitudeFilter {
     fn order(&mut self, i: usize, t: f64, what: &str) -> PyResult<()> {
-        if t < self.last[i] {
-            return Err(bad_array(format!(
-                "{what}: time goes backwards ({t} s after {} s); give each sensor's samples in time order",
-                self.last[i]
-            )));
-        }
-        self.last[i] = t;
+        crate::arrays::in_order(&mut self.last[i], t, what)?;
         self.before = self.f.stats();
         Ok(())
     }

@@ -90,13 +90,7 @@ impl EventDetector {
     /// A phone accelerometer sample (t in s, m/s²); the events it completed.
     fn push_acc(&mut self, t: f64, acc: Vec<f64>) -> PyResult<Vec<EventTuple>> {
         let a = sensor::<3>(pdr::SensorKind::Accelerometer, t, acc)?;
-        if t < self.last {
-            return Err(bad_array(format!(
-                "accelerometer: time goes backwards ({t} s after {} s)",
-                self.last
-            )));
-        }
-        self.last = t;
+        crate::arrays::in_order(&mut self.last, t, "accelerometer")?;
         Ok(tuples(self.d.push_acc(t, a)))
     }
     /// A phone gyroscope sample (t in s, rad/s).

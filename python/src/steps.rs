@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pdr::steps::{self, Step};
 
 use crate::arrays::{rows, sensor, times, vec1};
-use crate::errors::{OrPy, bad_array};
+use crate::errors::OrPy;
 use crate::recording::Recording;
 use crate::settings::resolve;
 
@@ -39,13 +39,7 @@ impl StepDetector {
     /// An accelerometer sample (t in s, m/s²); returns the steps it confirmed.
     fn push(&mut self, t: f64, acc: Vec<f64>) -> PyResult<Vec<StepTuple>> {
         let a = sensor::<3>(pdr::SensorKind::Accelerometer, t, acc)?;
-        if t < self.last {
-            return Err(bad_array(format!(
-                "accelerometer: time goes backwards ({t} s after {} s)",
-                self.last
-            )));
-        }
-        self.last = t;
+        crate::arrays::in_order(&mut self.last, t, "accelerometer")?;
         self.out.clear();
         self.d.push(t, a, &mut self.out);
         Ok(self.out.iter().map(tuple).collect())

@@ -271,14 +271,7 @@ fn updates<'py>(py: Python<'py>, ups: Vec<Update>) -> PyResult<Bound<'py, PyList
 
 impl Tracker {
     fn check(&mut self, i: usize, t: f64, what: &str) -> PyResult<()> {
-        if t < self.last[i] {
-            return Err(bad_array(format!(
-                "{what}: time goes backwards ({t} s after {} s); give each sensor's samples in time order",
-                self.last[i]
-            )));
-        }
-        self.last[i] = t;
-        Ok(())
+        crate::arrays::in_order(&mut self.last[i], t, what)
     }
 }
 
