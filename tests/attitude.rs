@@ -297,3 +297,69 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
     );
     assert_eq!(run(&all), run(&least));
 }
+
+/// The bias-injection test: 0.05 rad/s added to every axis of the six Senslogs
+/// walks' gyroscope. With the bias state (`attitude.gyro_bias_sd = 0.05`,
+/// `gyro_bias_walk = 1e-5`: what an uncalibrated phone wants) the mean angle error rises by
+/// under 1° over the clean run (measured 7.44° → 7.45° over the six walks); without it (the
+/// default, which learns the bias only at rest and while standing) it is a failure
+/// (7.29° → 35.1°): the state is not the default because indoors it costs the clean ILC and
+/// IPIN walks (docs/results.md).
+#[test]
+#[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
+fn an_injected_gyroscope_bias_is_learnt_by_the_bias_state() {
+    use pdr::eval::attitude::{AttitudeEval, score_recording};
+    let walks: Vec<PathBuf> = ["NoDist", "Dist"]
+        .iter()
+        .flat_map(|d| {
+            ["Texting", "Swinging", "FrontPocket"]
+                .map(|m| att().join(format!("Thibaud_Nexus5_{d}_{m}")))
+        })
+        .collect();
+    let mean = |settings: pdr::attitude::EkfSettings, bias: f64| -> f64 {
+        let e = AttitudeEval {
+            settings,
+            skip_s: 5.0,
+            ..Default::default()
+        };
+        let errs: Vec<f64> = walks
+            .iter()
+            .map(|w| {
+                let mut rec = pdr::io::read(w, None).unwrap();
+                for s in rec.devices[0].streams.iter_mut().filter(|s| {
+                    matches!(
+                        s.kind,
+                        pdr::SensorKind::Gyroscope | pdr::SensorKind::GyroscopeUncalibrated
+                    )
+                }) {
+                    for (i, v) in s.data.iter_mut().enumerate() {
+                        // The first three columns are the rates (an uncalibrated stream's
+                        // last three its bias estimate).
+                        if i % s.columns.len() < 3 {
+                            *v += bias;
+                        }
+                    }
+                }
+                score_recording(&rec, &e, false).unwrap().pdr.angle_deg.mean
+            })
+            .collect();
+        errs.iter().sum::<f64>() / errs.len() as f64
+    };
+    let state = pdr::attitude::EkfSettings {
+        gyro_bias_sd: 0.05,
+        gyro_bias_walk: 1e-5,
+        ..Default::default()
+    };
+    let (clean, biased) = (mean(state.clone(), 0.0), mean(state, 0.05));
+    assert!(
+        biased - clean < 1.0,
+        "with the bias state: {clean:.2}° → {biased:.2}°"
+    );
+    assert!(clean < 9.0, "clean with the bias state: {clean:.2}°");
+    let default = pdr::attitude::EkfSettings::default();
+    let (clean, biased) = (mean(default.clone(), 0.0), mean(default, 0.05));
+    assert!(
+        biased - clean > 10.0,
+        "the default: {clean:.2}° → {biased:.2}°"
+    );
+}
