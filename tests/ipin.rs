@@ -42,9 +42,9 @@ fn the_ipin_trials_read_and_evaluate() {
     assert_eq!(v["recordings"].as_array().unwrap().len(), 25);
     assert!(v["pooled"]["shs"]["all"]["n"].as_u64().unwrap() > 300);
     // The bias learnt while standing and the field reset after the recalibration
-    // (measured 5.21 m; 7.93 without them, T25 repetition 3 alone 40.0 → 8.9 m).
+    // (measured 4.93 m; 7.93 without them, T25 repetition 3 alone 40.0 → 4.7 m).
     let mean = v["pooled"]["shs"]["all"]["mean"].as_f64().unwrap();
-    assert!(mean < 6.0, "pooled mean {mean}");
+    assert!(mean < 5.6, "pooled mean {mean}");
     let t25r3 = v["recordings"]
         .as_array()
         .unwrap()
@@ -52,7 +52,7 @@ fn the_ipin_trials_read_and_evaluate() {
         .find(|r| r["name"] == "IPIN2023_T3_TrainingTrial25_repetition03")
         .unwrap();
     let m = t25r3["stats"]["shs"]["mean"].as_f64().unwrap();
-    assert!(m < 14.0, "T25 repetition 3: mean {m}");
+    assert!(m < 8.0, "T25 repetition 3: mean {m}");
     // Floors from the barometer alone (issue 14): every waypoint of the 24 one-floor walks
     // on its floor, and the walk down two floors and back twice (measured: all 11 right,
     // four changes of 5.6-5.8 m).

@@ -27,6 +27,9 @@ const STILL_GYRO_SD: f64 = 0.035;
 const STILL_MAX_BIAS: f64 = 0.15;
 /// ... and |a| varying by less than this (sd), m/s².
 const STILL_ACC_SD: f64 = 0.2;
+/// A field refused for `field_reset_s` becomes the reference once its magnitude has been
+/// steady over this long, s.
+const STEADY_S: f64 = 10.0;
 /// The bias estimate follows the still periods' means with this time constant, s.
 const BIAS_TAU_S: f64 = 2.0;
 
@@ -63,8 +66,9 @@ pub(crate) struct Core {
     pub(crate) bias: Vector3<f64>,
     /// ... and while standing with the phone in a swaying hand.
     standing: super::standing_bias::StandingBias,
-    /// The current run of gated magnetometer samples: its start and Σ|m|, Σ|m|², Σdip, n.
-    gated_run: Option<(f64, f64, f64, f64, f64)>,
+    /// The current run of refused magnetometer samples: its start, and the last
+    /// [`STEADY_S`] of (t, |m|, dip) with their sums Σ|m|, Σ|m|², Σdip.
+    gated_run: Option<(f64, VecDeque<(f64, f64, f64)>, [f64; 3])>,
 }
 
 impl Core {
@@ -339,10 +343,10 @@ impl Core {
     }
 
     /// A magnetometer sample the gates passed (`false`) or refused (`true`). After a run of
-    /// refused samples at least `field_reset_s` long whose |m| is steady (sd under 15 % of
-    /// its mean), the field itself has changed (a phone that recalibrates its magnetometer
+    /// refused samples at least `field_reset_s` long whose |m| has been steady over the last
+    /// [`STEADY_S`] (sd under 15 % of its mean), the field itself has changed (a phone that recalibrates its magnetometer
     /// after the app starts, a new building part), not a local disturbance: returns the
-    /// new reference (the run's mean magnitude and dip), which the caller adopts with a
+    /// new reference (those seconds' mean magnitude and dip), which the caller adopts with a
     /// heading as uncertain as at the start.
     pub(crate) fn gated(&mut self, t: f64, refused: bool, norm: f64, dip: f64) -> Option<FieldRef> {
         let secs = self.s.field_reset_s;
@@ -350,19 +354,28 @@ impl Core {
             self.gated_run = None;
             return None;
         }
-        let r = self.gated_run.get_or_insert((t, 0.0, 0.0, 0.0, 0.0));
-        r.1 += norm;
-        r.2 += norm * norm;
-        r.3 += dip;
-        r.4 += 1.0;
-        if t - r.0 < secs || r.4 < 10.0 {
+        let (start, recent, sums) = self
+            .gated_run
+            .get_or_insert_with(|| (t, VecDeque::new(), [0.0; 3]));
+        recent.push_back((t, norm, dip));
+        *sums = [sums[0] + norm, sums[1] + norm * norm, sums[2] + dip];
+        while recent.front().is_some_and(|r| t - r.0 > STEADY_S) {
+            let (_, n, d) = recent.pop_front().expect("front");
+            *sums = [sums[0] - n, sums[1] - n * n, sums[2] - d];
+        }
+        let span = t - recent.front().map_or(t, |r| r.0);
+        if t - *start < secs || span < 0.9 * STEADY_S || recent.len() < 10 {
             return None;
         }
-        let mean = r.1 / r.4;
-        let sd = (r.2 / r.4 - mean * mean).max(0.0).sqrt();
-        let dip = r.3 / r.4;
+        let n = recent.len() as f64;
+        let mean = sums[0] / n;
+        let sd = (sums[1] / n - mean * mean).max(0.0).sqrt();
+        if sd >= 0.15 * mean {
+            return None;
+        }
+        let dip = sums[2] / n;
         self.gated_run = None;
-        (sd < 0.15 * mean).then_some(FieldRef {
+        Some(FieldRef {
             magnitude: mean,
             dip,
         })

@@ -98,8 +98,8 @@ pub struct EkfSettings {
     /// walking, every axis within 0.3 rad/s and |a| within 0.4 m/s² per second, a mean
     /// rate under 0.12 rad/s that gravity did not follow).
     pub standing_gyro_bias: bool,
-    /// A field that differs from the reference beyond the gates for this long with a
-    /// steady magnitude (sd under 15 %) becomes the reference, and the heading is let go
+    /// A field that differs from the reference beyond the gates for this long, its
+    /// magnitude steady over the last 10 s (sd under 15 %), becomes the reference, and the heading is let go
     /// to follow it (a phone that recalibrates its magnetometer while a recording starts,
     /// as the figure-eight waving at the start of the IPIN logfiles makes Android do),
     /// deviation filter only, s; 0: never.
