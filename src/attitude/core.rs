@@ -42,6 +42,15 @@ struct RunningSums {
     updates: u64,
 }
 
+/// A run of refused magnetometer samples: its start, and the last [`STEADY_S`] of (t, |m|,
+/// dip) with their sums Σ|m|, Σ|m|², Σdip.
+#[derive(Clone, Debug)]
+struct RefusedRun {
+    start: f64,
+    recent: VecDeque<(f64, f64, f64)>,
+    sums: [f64; 3],
+}
+
 #[derive(Clone, Debug)]
 pub(crate) struct Core {
     pub(crate) s: EkfSettings,
@@ -66,9 +75,8 @@ pub(crate) struct Core {
     pub(crate) bias: Vector3<f64>,
     /// ... and while standing with the phone in a swaying hand.
     standing: super::standing_bias::StandingBias,
-    /// The current run of refused magnetometer samples: its start, and the last
-    /// [`STEADY_S`] of (t, |m|, dip) with their sums Σ|m|, Σ|m|², Σdip.
-    gated_run: Option<(f64, VecDeque<(f64, f64, f64)>, [f64; 3])>,
+    /// The current run of refused magnetometer samples.
+    gated_run: Option<RefusedRun>,
 }
 
 impl Core {
@@ -354,9 +362,15 @@ impl Core {
             self.gated_run = None;
             return None;
         }
-        let (start, recent, sums) = self
-            .gated_run
-            .get_or_insert_with(|| (t, VecDeque::new(), [0.0; 3]));
+        let RefusedRun {
+            start,
+            recent,
+            sums,
+        } = self.gated_run.get_or_insert_with(|| RefusedRun {
+            start: t,
+            recent: VecDeque::new(),
+            sums: [0.0; 3],
+        });
         recent.push_back((t, norm, dip));
         *sums = [sums[0] + norm, sums[1] + norm * norm, sums[2] + dip];
         while recent.front().is_some_and(|r| t - r.0 > STEADY_S) {
