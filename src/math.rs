@@ -21,6 +21,58 @@ pub fn median(v: &mut [f64]) -> Option<f64> {
     }
 }
 
+/// The exact median of a stream of numbers from how often each value came: memory grows
+/// with the distinct values, not the count (a step frequency takes a few dozen). The same
+/// answer as [`median`] over them all.
+#[derive(Clone, Debug, Default)]
+pub struct MedianCount {
+    counts: std::collections::BTreeMap<i64, usize>,
+    n: usize,
+}
+
+impl MedianCount {
+    /// `f64::total_cmp`'s order as an integer's.
+    fn key(x: f64) -> i64 {
+        let b = x.to_bits() as i64;
+        b ^ ((((b >> 63) as u64) >> 1) as i64)
+    }
+
+    fn value(k: i64) -> f64 {
+        f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64)
+    }
+
+    pub fn push(&mut self, x: f64) {
+        *self.counts.entry(Self::key(x)).or_default() += 1;
+        self.n += 1;
+    }
+
+    /// The value at rank `i` (0-based) in sorted order.
+    fn rank(&self, i: usize) -> f64 {
+        let mut seen = 0;
+        for (&k, &c) in &self.counts {
+            seen += c;
+            if seen > i {
+                return Self::value(k);
+            }
+        }
+        unreachable!("rank within the count")
+    }
+
+    /// `None` when nothing came.
+    pub fn median(&self) -> Option<f64> {
+        let n = self.n;
+        if n == 0 {
+            return None;
+        }
+        let hi = self.rank(n / 2);
+        Some(if n % 2 == 1 {
+            hi
+        } else {
+            0.5 * (self.rank(n / 2 - 1) + hi)
+        })
+    }
+}
+
 /// Wraps an angle to (−π, π].
 pub fn wrap(a: f64) -> f64 {
     let mut x = a % std::f64::consts::TAU;
@@ -40,6 +92,25 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn median_counts_agree_with_the_median() {
+        let mut v = vec![2.5, -1.0, 2.5, 7.0, -0.0, 0.0, 3.25, 1e-9, 2.5, -7.5];
+        for n in 0..=v.len() {
+            let mut m = MedianCount::default();
+            v[..n].iter().for_each(|&x| m.push(x));
+            let mut w = v[..n].to_vec();
+            assert_eq!(
+                m.median().map(f64::to_bits),
+                median(&mut w).map(f64::to_bits),
+                "{n}"
+            );
+        }
+        v.reverse();
+        let mut m = MedianCount::default();
+        v.iter().for_each(|&x| m.push(x));
+        assert_eq!(m.median(), Some(0.5 * (1e-9 + 2.5)));
+    }
 
     #[test]
     fn median_wrap_skew() {

@@ -15,7 +15,10 @@ use crate::recording::{Recording, SensorKind, Stream};
 use crate::steps::Step;
 use crate::tracker::{Tracker, TrackerSetup, Update};
 
+mod streamed;
+
 pub use crate::settings::HeadingSource;
+pub use streamed::{StreamedRun, cannot_track_each, track_each};
 
 pub use crate::tracker::Options;
 
@@ -693,61 +696,14 @@ impl TrackRun {
 
     /// The floor track, then the filter's notes: walls passed and re-seeds.
     pub fn notes(&self) -> Vec<String> {
-        let mut out: Vec<String> = self.declination_note.iter().cloned().collect();
-        if let (false, Some(turn), crate::filter::Start::Pose(_, h)) = (
-            self.sh.relative_heading,
-            self.sh.start_turn(&self.start),
-            self.start.filter,
-        ) {
-            out.push(crate::tracker::start_heading_note(h, turn));
-        }
-        if let Some(f) = &self.filter {
-            out.extend(
-                f.summary
-                    .floor_notes
-                    .iter()
-                    .map(|n| format!("building: {n}")),
-            );
-        }
-        if let Some(ft) = self.floors.as_ref().filter(|f| f.barometer) {
-            let changes: Vec<String> = ft
-                .changes
-                .iter()
-                .map(|c| {
-                    format!(
-                        "{:+} at {:.1} s ({}, {:+.1} m)",
-                        c.floors,
-                        c.t(),
-                        c.via.unwrap_or("?"),
-                        c.height_m
-                    )
-                })
-                .collect();
-            out.push(format!(
-                "floors from the barometer: start on floor {}, {}",
-                ft.start,
-                if changes.is_empty() {
-                    "no floor change".to_string()
-                } else {
-                    format!("changes {}", changes.join(", "))
-                }
-            ));
-        }
-        let Some(f) = &self.filter else { return out };
-        let s = &f.summary;
-        if s.wall_passes > 0 {
-            out.push(format!(
-                "at {} step(s) every particle's step crossed a wall; the cloud was let through",
-                s.wall_passes
-            ));
-        }
-        if s.recoveries > 0 {
-            out.push(format!(
-                "the cloud was stuck against walls {} time(s) and re-seeded around the last estimate",
-                s.recoveries
-            ));
-        }
-        out
+        run_notes(&RunNotes {
+            declination: self.declination_note.as_deref(),
+            relative_heading: self.sh.relative_heading,
+            start_turn: self.sh.start_turn(&self.start),
+            start: &self.start,
+            filter: self.filter.as_ref().map(|f| &f.summary),
+            floors: self.floors.as_ref(),
+        })
     }
 
     /// How many events reweighted the particles, then one line per event that did not
@@ -901,4 +857,65 @@ impl MapCache {
         }
         Ok(m)
     }
+}
+
+/// What [`TrackRun::notes`] says, from the parts of a run (whole or streamed).
+pub(crate) struct RunNotes<'a> {
+    pub declination: Option<&'a str>,
+    pub relative_heading: bool,
+    /// The turn from the first step's heading to a given start heading.
+    pub start_turn: Option<f64>,
+    pub start: &'a ResolvedStart,
+    pub filter: Option<&'a FilterSummary>,
+    pub floors: Option<&'a FloorTrack>,
+}
+
+pub(crate) fn run_notes(r: &RunNotes) -> Vec<String> {
+    let mut out: Vec<String> = r.declination.iter().map(|s| s.to_string()).collect();
+    if let (false, Some(turn), crate::filter::Start::Pose(_, h)) =
+        (r.relative_heading, r.start_turn, r.start.filter)
+    {
+        out.push(crate::tracker::start_heading_note(h, turn));
+    }
+    if let Some(s) = r.filter {
+        out.extend(s.floor_notes.iter().map(|n| format!("building: {n}")));
+    }
+    if let Some(ft) = r.floors.filter(|f| f.barometer) {
+        let changes: Vec<String> = ft
+            .changes
+            .iter()
+            .map(|c| {
+                format!(
+                    "{:+} at {:.1} s ({}, {:+.1} m)",
+                    c.floors,
+                    c.t(),
+                    c.via.unwrap_or("?"),
+                    c.height_m
+                )
+            })
+            .collect();
+        out.push(format!(
+            "floors from the barometer: start on floor {}, {}",
+            ft.start,
+            if changes.is_empty() {
+                "no floor change".to_string()
+            } else {
+                format!("changes {}", changes.join(", "))
+            }
+        ));
+    }
+    let Some(s) = r.filter else { return out };
+    if s.wall_passes > 0 {
+        out.push(format!(
+            "at {} step(s) every particle's step crossed a wall; the cloud was let through",
+            s.wall_passes
+        ));
+    }
+    if s.recoveries > 0 {
+        out.push(format!(
+            "the cloud was stuck against walls {} time(s) and re-seeded around the last estimate",
+            s.recoveries
+        ));
+    }
+    out
 }

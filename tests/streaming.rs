@@ -32,7 +32,26 @@ fn streaming_writes_what_the_batch_path_writes() {
         "-o",
         w,
     ]);
+    // One floor: `track` writes each pose as it is final (with the barometer's floors).
+    let office = dir.path().join("office");
+    let o = office.to_str().unwrap();
+    run(&["simulate", "--minutes", "3", "--seed", "5", "-o", o]);
     for cmd in [
+        &["track", o, "--map", "auto", "--smooth", "off"][..],
+        &["track", o, "--map", "auto", "--smooth", "4"][..],
+        &["track", o, "--map", "auto", "--start", "3,10,80"][..],
+        &["track", o, "--no-map", "--start", "3,10,80"][..],
+        &["track", o, "--no-map", "--start-floor", "2"][..],
+        &["track", o, "--no-map", "--output-format", "tum"][..],
+        &[
+            "track",
+            w,
+            "--no-map",
+            "--start",
+            "1,2,30",
+            "--start-floor",
+            "1",
+        ][..],
         &["steps", w][..],
         &["attitude", w, "--euler"][..],
         &["track", w, "--no-map"][..],
@@ -80,7 +99,8 @@ fn streaming_writes_what_the_batch_path_writes() {
 /// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps`,
 /// `attitude`, `track --no-map`, `track --map auto` (the particle filter, no smoothing) and
 /// `events` (the watch alongside) in a 400 MB address space: read whole they need 0.57,
-/// 1.0, 0.98, ~1 and 0.98 GB. Measured peak (resident): 10, 6, 23, 25 and 13 MB.
+/// 1.0, 0.98, ~1 and 0.98 GB. Measured peak (resident): 7.2, 6.6, 8.1, 8.8 and 13 MB, each
+/// within 10 % of the 30-minute recording's (docs/commands.md).
 #[test]
 #[ignore = "simulates 8 hours (about 30 s and 360 MB of disk)"]
 fn eight_hours_stream_in_flat_memory() {

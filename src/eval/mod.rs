@@ -120,7 +120,12 @@ impl Stats {
 
     /// Statistics of `v` (NaNs are ignored). Percentiles interpolate linearly.
     pub fn of(v: &[f64]) -> Stats {
-        let mut s: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
+        Self::of_owned(v.iter().copied().filter(|x| !x.is_nan()).collect())
+    }
+
+    /// [`Stats::of`] sorting `s` in place (no copy of a long list).
+    pub fn of_owned(mut s: Vec<f64>) -> Stats {
+        s.retain(|x| !x.is_nan());
         if s.is_empty() {
             return Stats::empty();
         }

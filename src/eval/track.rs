@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::{Num, Stats};
 use crate::error::{Error, Result};
 use crate::pipeline::TrackRun;
-use crate::pose::{Pose, position_at};
+use crate::pose::Pose;
 use crate::recording::{Recording, Waypoint};
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,77 +23,221 @@ pub struct WaypointError {
     pub floor_error: Option<i32>,
 }
 
-/// The floor of the pose nearest in time to `t` (a waypoint's time falls between steps).
-fn floor_at(track: &[Pose], t: f64) -> Option<i32> {
-    let i = track.partition_point(|p| p.t < t);
-    let near = match (i.checked_sub(1).and_then(|j| track.get(j)), track.get(i)) {
-        (Some(a), Some(b)) => {
-            if t - a.t <= b.t - t {
-                a
-            } else {
-                b
-            }
-        }
-        (Some(a), None) => a,
-        (None, Some(b)) => b,
-        (None, None) => return None,
-    };
-    near.floor
+/// The errors at waypoints ([`waypoint_errors`]) from poses and waypoints that come in time
+/// order, neither kept: each waypoint is scored when the first pose at or after its time
+/// arrives (the estimate interpolated linearly between that pose and the one before, the
+/// floor the nearer one's), those after the last pose at the end (the last pose's). The
+/// scorer pulls the waypoints it needs from `next`.
+#[derive(Default)]
+pub struct WaypointScorer {
+    prev_wp: Option<Waypoint>,
+    walked: f64,
+    /// The next waypoint to score (after the last pose), with the distance to it.
+    pending: Option<(Waypoint, f64)>,
+    last: Option<Pose>,
 }
 
-pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointError> {
-    let mut out = Vec::new();
-    let mut walked = 0.0;
-    for k in 1..waypoints.len() {
-        let (a, b) = (&waypoints[k - 1], &waypoints[k]);
-        walked += (b.x - a.x).hypot(b.y - a.y);
-        if let Some(p) = position_at(track, b.t) {
-            out.push(WaypointError {
-                t: b.t,
-                error_m: (p[0] - b.x).hypot(p[1] - b.y),
-                walked_m: walked,
-                floor_error: floor_at(track, b.t)
-                    .zip(b.floor)
-                    .map(|(est, truth)| est - truth),
+/// Where a [`WaypointScorer`] takes its waypoints from, in time order.
+pub type NextWaypoint<'a> = dyn FnMut() -> Result<Option<Waypoint>> + 'a;
+
+impl WaypointScorer {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The next waypoint to score, pulled when none waits (the first is the origin of the
+    /// distance walked, not scored).
+    fn pull(&mut self, next: &mut NextWaypoint<'_>) -> Result<Option<(Waypoint, f64)>> {
+        while self.pending.is_none() {
+            let Some(w) = next()? else { return Ok(None) };
+            if let Some(a) = self.prev_wp.replace(w) {
+                self.walked += (w.x - a.x).hypot(w.y - a.y);
+                self.pending = Some((w, self.walked));
+            }
+        }
+        Ok(self.pending)
+    }
+
+    /// The next pose in time order.
+    pub fn push_pose(
+        &mut self,
+        p: &Pose,
+        next: &mut NextWaypoint<'_>,
+        out: &mut Vec<WaypointError>,
+    ) -> Result<()> {
+        while let Some((w, walked)) = self.pull(next)? {
+            if w.t > p.t {
+                break;
+            }
+            self.pending = None;
+            out.push(match &self.last {
+                // At or before the first pose: its position.
+                None => error_at(&w, walked, [p.x, p.y], p.floor),
+                Some(a) => {
+                    let f = if p.t > a.t {
+                        (w.t - a.t) / (p.t - a.t)
+                    } else {
+                        1.0
+                    };
+                    let near = if w.t - a.t <= p.t - w.t { a } else { p };
+                    let at = [a.x + f * (p.x - a.x), a.y + f * (p.y - a.y)];
+                    error_at(&w, walked, at, near.floor)
+                }
             });
         }
+        self.last = Some(*p);
+        Ok(())
     }
+
+    /// The end of the poses: the waypoints after the last pose take its position (none is
+    /// scored without poses).
+    pub fn finish(
+        &mut self,
+        next: &mut NextWaypoint<'_>,
+        out: &mut Vec<WaypointError>,
+    ) -> Result<()> {
+        while let Some((w, walked)) = self.pull(next)? {
+            self.pending = None;
+            if let Some(l) = &self.last {
+                out.push(error_at(&w, walked, [l.x, l.y], l.floor));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The errors at every waypoint but the first (see [`WaypointScorer`]), in time order (the
+/// readers sort waypoints by time; others are sorted here).
+pub fn waypoint_errors(track: &[Pose], waypoints: &[Waypoint]) -> Vec<WaypointError> {
+    let mut out = Vec::new();
+    let mut sorted = std::borrow::Cow::Borrowed(waypoints);
+    if !waypoints.is_sorted_by(|a, b| a.t <= b.t) {
+        sorted.to_mut().sort_by(|a, b| a.t.total_cmp(&b.t));
+    }
+    let mut wps = sorted.iter().copied();
+    let mut next = || Ok(wps.next());
+    let mut s = WaypointScorer::new();
+    for p in track {
+        s.push_pose(p, &mut next, &mut out)
+            .expect("waypoints in memory");
+    }
+    s.finish(&mut next, &mut out).expect("waypoints in memory");
     out
+}
+
+fn error_at(w: &Waypoint, walked: f64, p: [f64; 2], floor: Option<i32>) -> WaypointError {
+    WaypointError {
+        t: w.t,
+        error_m: (p[0] - w.x).hypot(p[1] - w.y),
+        walked_m: walked,
+        floor_error: floor.zip(w.floor).map(|(est, truth)| est - truth),
+    }
 }
 
 /// What a user wants after a run: steps, time, distance, and the errors at the
 /// recording's waypoints when it has them.
 pub fn headline(rec: &Recording, run: &TrackRun) -> Option<String> {
-    let rows = run.best();
-    let (first, last) = (rows.first()?, rows.last()?);
-    let walked: f64 = rows
-        .windows(2)
-        .map(|w| (w[1].x - w[0].x).hypot(w[1].y - w[0].y))
-        .sum();
-    let mut s = format!(
-        "{}: {} steps over {:.1} s, {:.1} m walked ({})",
-        rec.name,
-        rows.len() - 1,
-        last.t - first.t,
-        walked,
-        if run.filter.is_some() {
-            "particle filter on the map"
-        } else {
-            "step-and-heading, no map"
+    let mut h = Headline::default();
+    run.best().iter().for_each(|p| h.push(p));
+    let errors = rec
+        .truth
+        .waypoints
+        .as_deref()
+        .filter(|w| w.len() >= 2)
+        .map(|w| {
+            let e = waypoint_errors(run.best(), w);
+            e.iter().map(|e| e.error_m).collect::<Vec<_>>()
+        });
+    h.text(&rec.name, run.filter.is_some(), errors)
+}
+
+/// [`headline`]'s figures from poses that come one at a time.
+#[derive(Default)]
+pub struct Headline {
+    poses: usize,
+    first_t: f64,
+    last: Option<Pose>,
+    walked: f64,
+}
+
+impl Headline {
+    pub fn push(&mut self, p: &Pose) {
+        match &self.last {
+            Some(l) => self.walked += (p.x - l.x).hypot(p.y - l.y),
+            None => self.first_t = p.t,
         }
-    );
-    if let Some(wps) = rec.truth.waypoints.as_deref().filter(|w| w.len() >= 2) {
-        let e = waypoint_errors(rows, wps);
-        let st = Stats::of(&e.iter().map(|e| e.error_m).collect::<Vec<_>>());
-        s.push_str(&format!(
-            "\nerror at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
-            st.n,
-            Num(st.mean),
-            Num(st.median),
-            Num(st.max)
-        ));
+        self.poses += 1;
+        self.last = Some(*p);
     }
-    Some(s)
+
+    /// The text: `None` without poses; the line of the errors at the waypoints (m) when
+    /// given (a recording with at least two waypoints).
+    pub fn text(&self, name: &str, filtered: bool, errors: Option<Vec<f64>>) -> Option<String> {
+        let last = self.last.as_ref()?;
+        let mut s = format!(
+            "{}: {} steps over {:.1} s, {:.1} m walked ({})",
+            name,
+            self.poses - 1,
+            last.t - self.first_t,
+            self.walked,
+            if filtered {
+                "particle filter on the map"
+            } else {
+                "step-and-heading, no map"
+            }
+        );
+        if let Some(e) = errors {
+            let st = Stats::of_owned(e);
+            s.push_str(&format!(
+                "\nerror at the {} later waypoints: mean {:.2} m, median {:.2} m, max {:.2} m",
+                st.n,
+                Num(st.mean),
+                Num(st.median),
+                Num(st.max)
+            ));
+        }
+        Some(s)
+    }
+}
+
+/// [`crate::pipeline::track_each`] with its headline (as [`headline`] says it): the poses
+/// scored against `waypoints` (a folder's true positions, read as they are needed) as they
+/// go to `each`; one number per waypoint is kept (the median needs them all).
+pub fn track_each_scored(
+    streamed: crate::io::stream::Streamed,
+    mut waypoints: Option<crate::io::folder::WaypointStream>,
+    job: &crate::pipeline::TrackJob,
+    map: Option<std::sync::Arc<crate::map::FloorMap>>,
+    each: &mut dyn FnMut(&Pose) -> Result<()>,
+) -> Result<(crate::pipeline::StreamedRun, Option<String>)> {
+    let name = streamed.rec.name.clone();
+    let filtered = map.is_some();
+    let first = waypoints.as_ref().and_then(|w| w.first);
+    let scored = waypoints.as_ref().is_some_and(|w| w.count >= 2);
+    let mut errors = Vec::with_capacity(if scored {
+        waypoints.as_ref().map_or(0, |w| w.count)
+    } else {
+        0
+    });
+    let (mut h, mut scorer, mut now) = (Headline::default(), WaypointScorer::new(), Vec::new());
+    let mut next = || match &mut waypoints {
+        Some(w) => w.next_waypoint(),
+        None => Ok(None),
+    };
+    let run = crate::pipeline::track_each(streamed, first, job, map, &mut |p| {
+        h.push(p);
+        if scored {
+            scorer.push_pose(p, &mut next, &mut now)?;
+            errors.extend(now.drain(..).map(|e| e.error_m));
+        }
+        each(p)
+    })?;
+    if scored {
+        scorer.finish(&mut next, &mut now)?;
+        errors.extend(now.drain(..).map(|e| e.error_m));
+    }
+    let text = h.text(&name, filtered, scored.then_some(errors));
+    Ok((run, text))
 }
 
 /// Floors at the waypoints that have one (IPIN's scoring).
@@ -601,5 +745,65 @@ impl Pooled {
             );
         }
         o
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wp(t: f64, x: f64, floor: Option<i32>) -> Waypoint {
+        Waypoint {
+            t,
+            x,
+            y: 0.0,
+            floor,
+        }
+    }
+
+    /// Known answers: before the first pose its position, between poses the linear
+    /// interpolation and the nearer pose's floor, after the last its position; the first
+    /// waypoint is the origin of the distance, not scored; out of order is sorted.
+    #[test]
+    fn waypoint_errors_interpolate_hold_and_take_the_nearer_floor() {
+        let mut poses: Vec<Pose> = [(1.0, 0.0), (2.0, 4.0), (2.0, 6.0), (4.0, 10.0)]
+            .iter()
+            .map(|&(t, x)| Pose::new(t, x, 0.0, 0.0))
+            .collect();
+        for (p, f) in poses.iter_mut().zip([0, 1, 2, 3]) {
+            p.floor = Some(f);
+        }
+        let wps = [
+            wp(0.0, 5.0, None),
+            wp(0.5, 1.0, Some(0)),
+            wp(1.25, 0.0, Some(1)),
+            wp(2.0, 4.0, Some(1)),
+            wp(3.5, 9.0, Some(3)),
+            wp(9.0, 0.0, None),
+        ];
+        let e = waypoint_errors(&poses, &wps);
+        let got: Vec<(f64, f64, Option<i32>)> = e
+            .iter()
+            .map(|e| (e.error_m, e.walked_m, e.floor_error))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                // The first pose's x = 0.
+                (1.0, 4.0, Some(0)),
+                // 1/4 of the way to x = 4; floor 0 nearer.
+                (1.0, 5.0, Some(-1)),
+                // The first pose at t = 2 (x = 4), the earlier one nearer on a tie.
+                (0.0, 9.0, Some(0)),
+                // Between x = 6 at t = 2 and 10 at t = 4: 9, floor 3 nearer.
+                (0.0, 14.0, Some(0)),
+                // After the last: x = 10.
+                (10.0, 23.0, None),
+            ]
+        );
+        let mut shuffled = wps;
+        shuffled.swap(1, 4);
+        assert_eq!(waypoint_errors(&poses, &shuffled), e);
+        assert!(waypoint_errors(&[], &wps).is_empty());
     }
 }

@@ -93,6 +93,29 @@ impl FloorTracker {
         self.floor
     }
 
+    /// No change still to come can be dated before this time (s): a change's middle is at
+    /// least halfway between its start (not before the last time the height was near the
+    /// floor, nor the level window's start) and its end (not before the window's start),
+    /// less the moving mean's lag. A pose before it has its final floor. Minus infinity
+    /// before the first level is found.
+    pub fn settled_until(&self) -> f64 {
+        if self.anchor.is_none() {
+            return f64::NEG_INFINITY;
+        }
+        let wf = self.window.front().map_or(self.last_t, |w| w.0);
+        0.5 * (self.t_near.min(wf) + wf) - 0.5 * self.smooth_s
+    }
+
+    /// No change still to come starts before this time (s): the steps before it cannot
+    /// tell one's stairs from a lift.
+    pub fn starts_after(&self) -> f64 {
+        if self.anchor.is_none() {
+            return f64::NEG_INFINITY;
+        }
+        let wf = self.window.front().map_or(self.last_t, |w| w.0);
+        self.t_near.min(wf) - 0.5 * self.smooth_s
+    }
+
     /// The end of the stream: a climb that ended less than `floor_level_s` before it (the
     /// recording stops on arrival) counts when its last two seconds are level.
     pub fn finish(&mut self) -> Option<FloorChange> {
@@ -205,8 +228,18 @@ impl FloorTracker {
 /// `stairs` when the walker took steps through the climb (at least one every two seconds),
 /// else `lift`.
 pub fn classify(change: &mut FloorChange, step_times: &[f64]) {
+    let steps = step_times.iter().filter(|&&t| during(change, t)).count();
+    classify_count(change, steps);
+}
+
+/// Whether a step at `t` is one of the climb's ([`classify`]).
+pub fn during(change: &FloorChange, t: f64) -> bool {
+    t >= change.t_start && t <= change.t_end.max(change.t_start)
+}
+
+/// [`classify`] from the number of steps [`during`] the climb.
+pub fn classify_count(change: &mut FloorChange, steps: usize) {
     let (a, b) = (change.t_start, change.t_end.max(change.t_start));
-    let steps = step_times.iter().filter(|&&t| t >= a && t <= b).count();
     let rate = steps as f64 / (b - a).max(1.0);
     change.via = Some(if rate >= 0.5 { "stairs" } else { "lift" });
 }
@@ -275,6 +308,39 @@ mod tests {
             let (t, p) = pressure(10.0, |_| 0.0, drift);
             assert_eq!(floor_changes(&t, &p, &s), vec![], "drift {drift}");
         }
+    }
+
+    /// The bounds a streaming consumer relies on: no change is dated (its middle) before
+    /// what `settled_until` said at any earlier sample, nor starts before `starts_after`;
+    /// and the bound keeps up (within a minute of the samples on a level floor).
+    #[test]
+    fn no_change_is_dated_before_the_settled_time() {
+        let s = EventSettings::default();
+        let z = |t: f64| {
+            let ramp = |a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
+            4.0 * ramp(60.0, 20.0) - 8.0 * ramp(150.0, 10.0)
+                + 2.0 * ramp(300.0, 8.0)
+                + 2.0 * ramp(380.0, 8.0)
+        };
+        let (t, p) = pressure(8.0, z, 0.1);
+        let mut f = FloorTracker::new(&s);
+        let (mut settled, mut starts) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut changes = 0;
+        for (&ti, &pi) in t.iter().zip(&p) {
+            if let Some(c) = f.push(ti, pi) {
+                assert!(
+                    c.t() >= settled && c.t_start >= starts,
+                    "{c:?} {settled} {starts}"
+                );
+                changes += 1;
+            }
+            assert!(f.settled_until() >= settled && f.starts_after() >= starts);
+            (settled, starts) = (f.settled_until(), f.starts_after());
+            if ti > 30.0 && z(ti) == z(ti - 60.0) {
+                assert!(ti - settled < 60.0, "{ti}: settled {settled}");
+            }
+        }
+        assert_eq!(changes, 3);
     }
 
     #[test]

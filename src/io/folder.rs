@@ -58,45 +58,11 @@ pub fn read_truth(dir: &Path, rec: &mut Recording) -> Result<()> {
         rec.truth.steps = Some(out);
     }
     if let Some(pos) = super::text::find_in(dir, "truth_positions.csv") {
-        let e = "t,x,y[,heading][,floor]";
         let mut w: Vec<Waypoint> = Vec::new();
-        let mut cols = None;
-        let table = Table::scan(&pos, &mut |t, n, f| {
-            let (ct, cx, cy, cf) = match cols {
-                Some(c) => c,
-                None => *cols.insert((
-                    t.need("t", e)?,
-                    t.need("x", e)?,
-                    t.need("y", e)?,
-                    t.col("floor"),
-                )),
-            };
-            let floor = match cf {
-                Some(c) => {
-                    let v = t.number(n, f[c], "floor")?;
-                    if v.fract() != 0.0 || v.abs() > 1000.0 {
-                        return Err(Error::parse(
-                            &pos,
-                            n,
-                            format!("floor {v} is not a whole floor number"),
-                        ));
-                    }
-                    Some(v as i32)
-                }
-                None => None,
-            };
-            w.push(Waypoint {
-                t: t.number(n, f[ct], "t")?,
-                x: t.number(n, f[cx], "x")?,
-                y: t.number(n, f[cy], "y")?,
-                floor,
-            });
+        scan_positions(&pos, &mut |p| {
+            w.push(p);
             Ok(())
         })?;
-        // A header without rows is checked too.
-        for c in ["t", "x", "y"] {
-            table.need(c, e)?;
-        }
         w.sort_by(|a, b| a.t.total_cmp(&b.t));
         // The true positions are every step (the simulator's): their path is the walked
         // distance, so step-length models can be fitted and scored on simulated walks.
@@ -114,4 +80,151 @@ pub fn read_truth(dir: &Path, rec: &mut Recording) -> Result<()> {
         rec.truth.events = Some(events);
     }
     Ok(())
+}
+
+/// `truth_positions.csv` (`t,x,y[,heading][,floor]`) row by row, each as a waypoint.
+fn scan_positions(pos: &Path, each: &mut dyn FnMut(Waypoint) -> Result<()>) -> Result<()> {
+    let e = "t,x,y[,heading][,floor]";
+    let mut cols = None;
+    let table = Table::scan(pos, &mut |t, n, f| {
+        let (ct, cx, cy, cf) = match cols {
+            Some(c) => c,
+            None => *cols.insert((
+                t.need("t", e)?,
+                t.need("x", e)?,
+                t.need("y", e)?,
+                t.col("floor"),
+            )),
+        };
+        let floor = match cf {
+            Some(c) => {
+                let v = t.number(n, f[c], "floor")?;
+                if v.fract() != 0.0 || v.abs() > 1000.0 {
+                    return Err(Error::parse(
+                        pos,
+                        n,
+                        format!("floor {v} is not a whole floor number"),
+                    ));
+                }
+                Some(v as i32)
+            }
+            None => None,
+        };
+        each(Waypoint {
+            t: t.number(n, f[ct], "t")?,
+            x: t.number(n, f[cx], "x")?,
+            y: t.number(n, f[cy], "y")?,
+            floor,
+        })
+    })?;
+    // A header without rows is checked too.
+    for c in ["t", "x", "y"] {
+        table.need(c, e)?;
+    }
+    Ok(())
+}
+
+/// What a step count needs of a folder's ground truth, read without keeping it: how many
+/// true steps (`truth_steps.csv`) and the true positions' path length (as [`read_truth`]
+/// gives them).
+pub fn truth_counts(dir: &Path) -> Result<(Option<usize>, Option<f64>)> {
+    let steps = match super::text::find_in(dir, "truth_steps.csv") {
+        Some(p) => {
+            let (mut col, mut n) = (None, 0);
+            Table::scan(&p, &mut |t, line, f| {
+                let c = match col {
+                    Some(c) => c,
+                    None => *col.insert(t.need("t", "t")?),
+                };
+                t.number(line, f[c], "t")?;
+                n += 1;
+                Ok(())
+            })?
+            .need("t", "t")?;
+            Some(n)
+        }
+        None => None,
+    };
+    let distance = match WaypointStream::open(dir)? {
+        Some(mut w) if w.count >= 2 => {
+            let (mut d, mut prev) = (0.0, None::<Waypoint>);
+            while let Some(p) = w.next_waypoint()? {
+                if let Some(a) = prev {
+                    d += (p.x - a.x).hypot(p.y - a.y);
+                }
+                prev = Some(p);
+            }
+            Some(d)
+        }
+        _ => None,
+    };
+    Ok((steps, distance))
+}
+
+/// A recording folder's true positions as waypoints read as they are needed, not kept:
+/// the first and how many are known at once (a first pass over the file, which also finds
+/// any error in it), the rest come in time order from [`WaypointStream::next_waypoint`] (a reader
+/// thread). A file out of time order is read whole and sorted (as [`read_truth`] does).
+pub struct WaypointStream {
+    pub first: Option<Waypoint>,
+    pub count: usize,
+    source: WaypointSource,
+}
+
+enum WaypointSource {
+    Thread(std::sync::mpsc::Receiver<Result<Waypoint>>),
+    Sorted(std::vec::IntoIter<Waypoint>),
+}
+
+impl WaypointStream {
+    /// The folder's `truth_positions.csv`; `None` without one.
+    pub fn open(dir: &Path) -> Result<Option<WaypointStream>> {
+        let Some(pos) = super::text::find_in(dir, "truth_positions.csv") else {
+            return Ok(None);
+        };
+        let (mut first, mut last, mut count, mut sorted) = (None, f64::NEG_INFINITY, 0, true);
+        scan_positions(&pos, &mut |w| {
+            first.get_or_insert(w);
+            sorted &= w.t >= last;
+            last = w.t;
+            count += 1;
+            Ok(())
+        })?;
+        let source = if sorted {
+            let (tx, rx) = std::sync::mpsc::sync_channel(1024);
+            std::thread::spawn(move || {
+                let r = scan_positions(&pos, &mut |w| {
+                    // The receiver gone (the run stopped): stop reading.
+                    tx.send(Ok(w))
+                        .map_err(|_| Error::Settings("stopped".into()))
+                });
+                if let Err(e) = r {
+                    let _ = tx.send(Err(e));
+                }
+            });
+            WaypointSource::Thread(rx)
+        } else {
+            let mut w = Vec::with_capacity(count);
+            scan_positions(&pos, &mut |p| {
+                w.push(p);
+                Ok(())
+            })?;
+            w.sort_by(|a, b| a.t.total_cmp(&b.t));
+            first = w.first().copied();
+            WaypointSource::Sorted(w.into_iter())
+        };
+        Ok(Some(WaypointStream {
+            first,
+            count,
+            source,
+        }))
+    }
+
+    /// The next waypoint in time order (the first included).
+    pub fn next_waypoint(&mut self) -> Result<Option<Waypoint>> {
+        match &mut self.source {
+            WaypointSource::Thread(rx) => rx.recv().map_or(Ok(None), |w| w.map(Some)),
+            WaypointSource::Sorted(it) => Ok(it.next()),
+        }
+    }
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::text::{lines, load, parse_f64};
+use super::text::{lines, load, open_lines, parse_f64};
 use crate::error::{Error, Result};
 
 /// What [`Table::scan`] calls per data row: the table (its header), the line, the fields.
@@ -35,49 +35,24 @@ impl Table {
         Ok(t)
     }
 
-    /// Reads `path` (plain or gzip) row by row: `f(table, line, fields)` for each data row,
-    /// nothing kept (the returned table has the header and no rows). For long tables.
+    /// Reads `path` (plain or gzip) row by row as it streams: `f(table, line, fields)` for
+    /// each data row, nothing kept (the returned table has the header and no rows). For
+    /// long tables.
     pub fn scan(path: &Path, f: &mut RowFn<'_>) -> Result<Table> {
-        let data = load(path)?;
-        Self::scan_text(path, &data, f)
+        let mut lines = open_lines(path)?;
+        let mut scan = Scan::default();
+        while let Some((n, line)) = lines.next_line()? {
+            scan.line(path, n, line, f)?;
+        }
+        scan.done(path)
     }
 
     fn scan_text(path: &Path, data: &[u8], f: &mut RowFn<'_>) -> Result<Table> {
-        let mut table: Option<Table> = None;
-        let mut fields: Vec<&str> = Vec::new();
+        let mut scan = Scan::default();
         for (n, line) in lines(data) {
-            let text = std::str::from_utf8(line)
-                .map_err(|_| Error::parse(path, n, "not UTF-8 text"))?
-                .trim();
-            if text.is_empty() || text.starts_with('#') {
-                continue;
-            }
-            fields.clear();
-            fields.extend(text.split(',').map(|f| f.trim()));
-            match &table {
-                None => {
-                    table = Some(Table {
-                        path: path.to_path_buf(),
-                        header: fields.iter().map(|f| f.to_lowercase()).collect(),
-                        rows: Vec::new(),
-                    })
-                }
-                Some(t) if fields.len() != t.header.len() => {
-                    return Err(Error::parse(
-                        path,
-                        n,
-                        format!(
-                            "{} fields, but the header has {} ({})",
-                            fields.len(),
-                            t.header.len(),
-                            t.header.join(",")
-                        ),
-                    ));
-                }
-                Some(t) => f(t, n, &fields)?,
-            }
+            scan.line(path, n, line, f)?;
         }
-        table.ok_or_else(|| Error::invalid(path, "empty: no header line"))
+        scan.done(path)
     }
 
     /// The index of a column, if present.
@@ -107,5 +82,52 @@ impl Table {
     /// A field's text as a finite number.
     pub fn number(&self, line: usize, field: &str, what: &str) -> Result<f64> {
         parse_f64(&self.path, line, field.as_bytes(), what)
+    }
+}
+
+/// A table's lines one at a time: the header, then each data row to the caller.
+#[derive(Default)]
+struct Scan {
+    table: Option<Table>,
+}
+
+impl Scan {
+    fn line(&mut self, path: &Path, n: usize, line: &[u8], f: &mut RowFn<'_>) -> Result<()> {
+        let text = std::str::from_utf8(line)
+            .map_err(|_| Error::parse(path, n, "not UTF-8 text"))?
+            .trim();
+        if text.is_empty() || text.starts_with('#') {
+            return Ok(());
+        }
+        let mut fields: Vec<&str> = text.split(',').map(|f| f.trim()).collect();
+        match &self.table {
+            None => {
+                self.table = Some(Table {
+                    path: path.to_path_buf(),
+                    header: fields.iter().map(|f| f.to_lowercase()).collect(),
+                    rows: Vec::new(),
+                })
+            }
+            Some(t) if fields.len() != t.header.len() => {
+                return Err(Error::parse(
+                    path,
+                    n,
+                    format!(
+                        "{} fields, but the header has {} ({})",
+                        fields.len(),
+                        t.header.len(),
+                        t.header.join(",")
+                    ),
+                ));
+            }
+            Some(t) => f(t, n, &fields)?,
+        }
+        fields.clear();
+        Ok(())
+    }
+
+    fn done(self, path: &Path) -> Result<Table> {
+        self.table
+            .ok_or_else(|| Error::invalid(path, "empty: no header line"))
     }
 }

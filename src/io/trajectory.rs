@@ -63,6 +63,104 @@ impl OutputFormat {
     }
 }
 
+/// A CSV or TUM trajectory written a pose at a time (what [`trajectory_text`] writes, for
+/// a walk whose poses are not all kept): the header comes with the first pose (the spread
+/// columns when it has one) or at the end.
+pub struct TrajectoryWriter {
+    format: OutputFormat,
+    geo: Option<crate::pose::GeoRef>,
+    with_floor: bool,
+    started: bool,
+}
+
+impl TrajectoryWriter {
+    /// `with_floor`: a `floor` column (every pose of a walk with a floor track has one).
+    /// GeoJSON is refused: it is written whole ([`trajectory_text`]).
+    pub fn new(
+        format: OutputFormat,
+        geo: Option<&crate::pose::GeoRef>,
+        with_floor: bool,
+    ) -> Result<TrajectoryWriter> {
+        if format == OutputFormat::Geojson {
+            return Err(Error::Settings(
+                "GeoJSON is written whole, not a pose at a time".into(),
+            ));
+        }
+        Ok(TrajectoryWriter {
+            format,
+            geo: geo.copied(),
+            with_floor,
+            started: false,
+        })
+    }
+
+    fn header(&mut self, with_std: bool, text: &mut String) {
+        self.started = true;
+        match self.format {
+            OutputFormat::Csv => {
+                text.push_str(if with_std {
+                    "t,x,y,heading,std_x,std_y"
+                } else {
+                    "t,x,y,heading"
+                });
+                text.push_str(if self.with_floor { ",floor" } else { "" });
+                text.push_str(if self.geo.is_some() {
+                    ",lat,lon\n"
+                } else {
+                    "\n"
+                });
+            }
+            _ => text.push_str("# t x y z qx qy qz qw (pdr; map metres, x east, y north)\n"),
+        }
+    }
+
+    /// One pose's row (after the header, for the first).
+    pub fn push(&mut self, r: &crate::pose::Pose, text: &mut String) {
+        if !self.started {
+            self.header(r.std.is_some(), text);
+        }
+        if self.format == OutputFormat::Tum {
+            // Yaw from the x axis, counter-clockwise; the azimuth is from north, clockwise.
+            let yaw = std::f64::consts::FRAC_PI_2 - r.heading;
+            let (s, c) = (yaw / 2.0).sin_cos();
+            text.push_str(&format!(
+                "{:.6} {:.4} {:.4} 0 0 0 {:.9} {:.9}\n",
+                r.t, r.x, r.y, s, c
+            ));
+            return;
+        }
+        text.push_str(&format!(
+            "{:.3},{:.3},{:.3},{:.2}",
+            r.t,
+            r.x,
+            r.y,
+            r.heading.to_degrees()
+        ));
+        if let Some([sx, sy]) = r.std {
+            text.push_str(&format!(",{sx:.3},{sy:.3}"));
+        }
+        if self.with_floor {
+            text.push(',');
+            if let Some(f) = r.floor {
+                text.push_str(&f.to_string());
+            }
+        }
+        if let Some(g) = &self.geo {
+            // 1e-7 degrees: 1 cm.
+            let [lon, lat] = g.lonlat(r.x, r.y);
+            text.push_str(&format!(",{lat:.7},{lon:.7}"));
+        }
+        text.push('\n');
+    }
+
+    /// The header of a walk without poses.
+    pub fn finish(&mut self, text: &mut String) {
+        if !self.started {
+            self.header(false, text);
+        }
+    }
+}
+
 /// The trajectory as text in `format`; GeoJSON needs `geo`, CSV adds `lat,lon` with it.
 pub fn trajectory_text(
     rows: &[crate::pose::Pose],
@@ -92,52 +190,13 @@ pub fn trajectory_text(
             });
             text = serde_json::to_string(&v).expect("json") + "\n";
         }
-        OutputFormat::Csv => {
-            let with_std = rows.first().is_some_and(|r| r.std.is_some());
+        OutputFormat::Csv | OutputFormat::Tum => {
             let with_floor = rows.iter().any(|r| r.floor.is_some());
-            text.push_str(if with_std {
-                "t,x,y,heading,std_x,std_y"
-            } else {
-                "t,x,y,heading"
-            });
-            text.push_str(if with_floor { ",floor" } else { "" });
-            text.push_str(if geo.is_some() { ",lat,lon\n" } else { "\n" });
+            let mut w = TrajectoryWriter::new(format, geo, with_floor)?;
             for r in rows {
-                text.push_str(&format!(
-                    "{:.3},{:.3},{:.3},{:.2}",
-                    r.t,
-                    r.x,
-                    r.y,
-                    r.heading.to_degrees()
-                ));
-                if let Some([sx, sy]) = r.std {
-                    text.push_str(&format!(",{sx:.3},{sy:.3}"));
-                }
-                if with_floor {
-                    text.push(',');
-                    if let Some(f) = r.floor {
-                        text.push_str(&f.to_string());
-                    }
-                }
-                if let Some(g) = geo {
-                    // 1e-7 degrees: 1 cm.
-                    let [lon, lat] = g.lonlat(r.x, r.y);
-                    text.push_str(&format!(",{lat:.7},{lon:.7}"));
-                }
-                text.push('\n');
+                w.push(r, &mut text);
             }
-        }
-        OutputFormat::Tum => {
-            text.push_str("# t x y z qx qy qz qw (pdr; map metres, x east, y north)\n");
-            for r in rows {
-                // Yaw from the x axis, counter-clockwise; the azimuth is from north, clockwise.
-                let yaw = std::f64::consts::FRAC_PI_2 - r.heading;
-                let (s, c) = (yaw / 2.0).sin_cos();
-                text.push_str(&format!(
-                    "{:.6} {:.4} {:.4} 0 0 0 {:.9} {:.9}\n",
-                    r.t, r.x, r.y, s, c
-                ));
-            }
+            w.finish(&mut text);
         }
     }
     Ok(text)

@@ -41,10 +41,16 @@ fn go(a: Args) -> pdr::Result<()> {
     crate::common::check_ext(a.output.as_deref(), &["csv"])?;
     let settings = a.step.load()?;
     let kinds = [pdr::SensorKind::Accelerometer, pdr::SensorKind::Gyroscope];
-    let streamed = crate::common::open_samples(&a.path, a.format.0, &kinds, true)?;
+    // A folder's ground truth counted, not kept (a simulated day has a position per step).
+    let streamed = crate::common::open_samples(&a.path, a.format.0, &kinds, false)?;
     let (rec, mut source) = match streamed {
         Some(s) => (s.rec, Some((s.source, s.kinds))),
         None => (crate::common::read(&a.path, a.format.0)?, None),
+    };
+    let (true_steps, true_distance) = if source.is_some() && rec.format == pdr::Format::Folder {
+        pdr::io::folder::truth_counts(&a.path)?
+    } else {
+        (rec.truth.steps.as_ref().map(Vec::len), rec.truth.distance_m)
     };
     let length = match &a.profile {
         Some(p) => {
@@ -53,7 +59,8 @@ fn go(a: Args) -> pdr::Result<()> {
         }
         None => None,
     };
-    // Rows are written as the steps come; only their frequencies are kept (the median).
+    // Rows are written as the steps come; only how often each frequency came is kept (the
+    // median).
     let mut out = match &a.output {
         Some(o) => {
             let mut out = crate::common::OutputStream::create(Some(o))?;
@@ -63,14 +70,16 @@ fn go(a: Args) -> pdr::Result<()> {
         None => None,
     };
     let (mut count, mut freqs, mut first, mut last, mut total) =
-        (0usize, Vec::new(), None, None, 0.0);
+        (0usize, pdr::math::MedianCount::default(), None, None, 0.0);
     let mut row = String::new();
     let mut each = |mut s: pdr::steps::Step| -> pdr::Result<()> {
         if let Some(l) = &length {
             s.length_m = l.of(&s);
         }
         count += 1;
-        freqs.extend(s.frequency_hz);
+        if let Some(f) = s.frequency_hz {
+            freqs.push(f);
+        }
         first.get_or_insert(s.t);
         last = Some(s.t);
         total += s.length_m.unwrap_or(0.0);
@@ -101,7 +110,7 @@ fn go(a: Args) -> pdr::Result<()> {
     if let Some(o) = out {
         o.finish("the steps")?;
     }
-    let cadence = pdr::summary::median(&mut freqs);
+    let cadence = freqs.median();
     // The first step after each pause has no length (see `LengthModel::terms`).
     let distance: Option<f64> = a.profile.is_some().then_some(total);
     let duration = match (first, last) {
@@ -115,8 +124,8 @@ fn go(a: Args) -> pdr::Result<()> {
             "cadence_hz": cadence,
             "walking_s": duration,
             "distance_m": distance,
-            "true_steps": rec.truth.steps.as_ref().map(Vec::len),
-            "true_distance_m": rec.truth.distance_m,
+            "true_steps": true_steps,
+            "true_distance_m": true_distance,
             "preset": a.step.preset_name(),
         });
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
@@ -130,10 +139,10 @@ fn go(a: Args) -> pdr::Result<()> {
         if let Some(d) = distance {
             println!("  distance     {d:.2} m");
         }
-        if let Some(t) = &rec.truth.steps {
-            println!("  true steps   {}", t.len());
+        if let Some(t) = true_steps {
+            println!("  true steps   {t}");
         }
-        if let Some(d) = rec.truth.distance_m {
+        if let Some(d) = true_distance {
             println!("  true distance {d:.2} m");
         }
         if let Some(o) = &a.output {

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use pdr::io::trajectory::{OutputFormat, trajectory_text};
+use pdr::io::trajectory::{OutputFormat, TrajectoryWriter, trajectory_text};
 use pdr::pipeline::{self, MapCache};
 
 #[derive(clap::Args)]
@@ -12,7 +12,7 @@ use pdr::pipeline::{self, MapCache};
 Output: with a map t,x,y,heading,std_x,std_y (the particle filter's mean and spread), without \
 one t,x,y,heading; heading in degrees clockwise from the map's north; one row at the start and \
 one per step, t on the recording's clock (ILC: unix ms / 1000). --particles, --seed and \
---smooth win over the same keys in --pf-settings and --settings."
+--smooth win over the same keys in --pf-settings and --settings.\n\nMemory: pdr's CSV and recording folders stream, each pose written as soon as it is final (with a barometer seconds later, when its floor is certain), in memory that does not grow with the walk; --events, --plot, --smooth all, --start-time, a building and GeoJSON output keep the walk's steps and poses."
 )]
 pub struct Args {
     /// The recording.
@@ -41,8 +41,9 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
-    // Without events, a plot or whole-walk smoothing the recording streams (memory that
-    // grows with the steps, not the samples), where its format can.
+    // Without events, a plot or whole-walk smoothing the recording streams where its format
+    // can: each pose is written when it is final (flat memory), or through a building, with
+    // a start time or to GeoJSON, at the end (memory that grows with the steps).
     let streamed = if a.opts.events.is_none()
         && a.plot.is_none()
         && job.options.settings.filter.smoothing != pdr::filter::Smoothing::All
@@ -57,11 +58,12 @@ fn go(a: Args) -> pdr::Result<()> {
                 pdr::SensorKind::Magnetometer,
                 pdr::SensorKind::Pressure,
             ],
-            true,
+            false,
         )?
     } else {
         None
     };
+    let mut streamed = streamed;
     let whole = match streamed {
         Some(_) => None,
         None => Some(crate::common::read(&a.path, a.format.0)?),
@@ -70,6 +72,19 @@ fn go(a: Args) -> pdr::Result<()> {
     let (map, building) = a
         .opts
         .place(known.expect("a recording"), &MapCache::default())?;
+    if let Some(s) = streamed.take() {
+        // Poses out as they are final, when nothing needs the whole walk.
+        if format != OutputFormat::Geojson
+            && pipeline::cannot_track_each(&job, building.is_some()).is_none()
+        {
+            return flat(&a, format, s, &job, map);
+        }
+        let mut s = s;
+        if s.rec.format == pdr::Format::Folder {
+            pdr::io::folder::read_truth(&a.path, &mut s.rec)?;
+        }
+        streamed = Some(s);
+    }
     // Long filter runs (many particles) show how far they are, on a terminal.
     let bar = crate::batch::work_bar(
         job.options.settings.filter.particles,
@@ -104,6 +119,73 @@ fn go(a: Args) -> pdr::Result<()> {
         pb.finish_and_clear();
     }
     finish(&a, format, &rec, map, &run)
+}
+
+/// The run as it streams: each pose written when it is final, the notes and the headline
+/// at the end (as [`finish`] says them).
+fn flat(
+    a: &Args,
+    format: OutputFormat,
+    s: pdr::io::stream::Streamed,
+    job: &pipeline::TrackJob,
+    map: Option<std::sync::Arc<pdr::map::FloorMap>>,
+) -> pdr::Result<()> {
+    let waypoints = if s.rec.format == pdr::Format::Folder {
+        pdr::io::folder::WaypointStream::open(&a.path)?
+    } else {
+        None
+    };
+    // The map's frame when tracking on one, else the recording's own.
+    let geo = match &map {
+        Some(m) => m.geo,
+        None => s.rec.geo_ref(),
+    };
+    let mut out = crate::common::OutputStream::create(a.output.as_deref())?;
+    let mut writer: Option<TrajectoryWriter> = None;
+    let mut text = String::new();
+    let mut each = |p: &pdr::Pose| -> pdr::Result<()> {
+        let w = match &mut writer {
+            Some(w) => w,
+            // Every pose of a walk with floors has one.
+            None => writer.insert(TrajectoryWriter::new(
+                format,
+                geo.as_ref(),
+                p.floor.is_some(),
+            )?),
+        };
+        w.push(p, &mut text);
+        if text.len() > 1 << 16 {
+            out.write(&text)?;
+            text.clear();
+        }
+        Ok(())
+    };
+    let run = pdr::eval::track::track_each_scored(s, waypoints, job, map, &mut each);
+    let (run, headline) = match run {
+        Ok(r) => r,
+        Err(e) => {
+            out.abandon();
+            return Err(e);
+        }
+    };
+    match &mut writer {
+        Some(w) => w.finish(&mut text),
+        None => TrajectoryWriter::new(format, geo.as_ref(), false)?.finish(&mut text),
+    }
+    for w in &run.warnings {
+        eprintln!("warning: {w}");
+    }
+    for n in &run.notes {
+        eprintln!("note: {n}");
+    }
+    out.write(&text)?;
+    out.finish("the trajectory")?;
+    if a.output.as_ref().is_some_and(|p| p.as_os_str() != "-")
+        && let Some(h) = &headline
+    {
+        eprintln!("{h}");
+    }
+    Ok(())
 }
 
 /// Says what the run found, draws it and writes the trajectory.
