@@ -6,8 +6,11 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use std::path::Path;
+
+use crate::error::Result;
 use crate::io::Format;
-use crate::recording::{Recording, Stream};
+use crate::recording::{Recording, SensorKind, Stream};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RecordingSummary {
@@ -71,43 +74,144 @@ pub struct MetaSummary {
 
 impl StreamSummary {
     pub fn of(s: &Stream) -> StreamSummary {
-        let mut dts: Vec<f64> = s.t.windows(2).map(|w| w[1] - w[0]).collect();
-        let duplicate_timestamps = dts.iter().filter(|&&d| d == 0.0).count();
-        let largest_gap_s = dts.iter().copied().reduce(f64::max);
-        dts.retain(|&d| d > 0.0);
-        let rate_hz = median(&mut dts).map(|m| 1.0 / m);
-        let columns = (0..s.width())
-            .map(|c| {
-                let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
-                for r in s.data.chunks_exact(s.width()) {
-                    min = min.min(r[c]);
-                    max = max.max(r[c]);
+        let mut st = StreamStats::new(s.kind, &s.columns);
+        for (t, r) in s.rows() {
+            st.push(t, r);
+        }
+        st.summary()
+    }
+}
+
+/// A [`StreamSummary`] gathered sample by sample (nothing kept but the statistics: the
+/// median interval from how often each interval came, see [`crate::math::MedianCount`]).
+#[derive(Clone, Debug)]
+pub struct StreamStats {
+    kind: crate::recording::SensorKind,
+    columns: Vec<String>,
+    samples: usize,
+    t_first: f64,
+    last: Option<f64>,
+    duplicates: usize,
+    largest_gap: Option<f64>,
+    intervals: crate::math::MedianCount,
+    min: Vec<f64>,
+    max: Vec<f64>,
+}
+
+impl StreamStats {
+    pub fn new(kind: crate::recording::SensorKind, columns: &[String]) -> StreamStats {
+        StreamStats {
+            kind,
+            columns: columns.to_vec(),
+            samples: 0,
+            t_first: f64::NAN,
+            last: None,
+            duplicates: 0,
+            largest_gap: None,
+            intervals: Default::default(),
+            min: vec![f64::INFINITY; columns.len()],
+            max: vec![f64::NEG_INFINITY; columns.len()],
+        }
+    }
+
+    /// The next sample (time, one value per column).
+    pub fn push(&mut self, t: f64, v: &[f64]) {
+        match self.last {
+            Some(p) => {
+                let d = t - p;
+                self.duplicates += usize::from(d == 0.0);
+                self.largest_gap = Some(self.largest_gap.map_or(d, |g| g.max(d)));
+                if d > 0.0 {
+                    self.intervals.push(d);
                 }
-                ColumnRange {
-                    name: s.columns[c].clone(),
+            }
+            None => self.t_first = t,
+        }
+        self.last = Some(t);
+        self.samples += 1;
+        for (c, &x) in v.iter().enumerate().take(self.columns.len()) {
+            self.min[c] = self.min[c].min(x);
+            self.max[c] = self.max[c].max(x);
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.samples == 0
+    }
+
+    pub fn summary(&self) -> StreamSummary {
+        let t_last = self.last.unwrap_or(f64::NAN);
+        StreamSummary {
+            sensor: self.kind.name().to_string(),
+            unit: self.kind.unit().to_string(),
+            samples: self.samples,
+            rate_hz: self.intervals.median().map(|m| 1.0 / m),
+            t_first: self.t_first,
+            t_last,
+            duration_s: t_last - self.t_first,
+            largest_gap_s: self.largest_gap,
+            duplicate_timestamps: self.duplicates,
+            columns: self
+                .columns
+                .iter()
+                .zip(self.min.iter().zip(&self.max))
+                .map(|(name, (&min, &max))| ColumnRange {
+                    name: name.clone(),
                     min,
                     max,
-                }
-            })
-            .collect();
-        let t_first = s.t.first().copied().unwrap_or(f64::NAN);
-        let t_last = s.t.last().copied().unwrap_or(f64::NAN);
-        StreamSummary {
-            sensor: s.kind.name().to_string(),
-            unit: s.kind.unit().to_string(),
-            samples: s.len(),
-            rate_hz,
-            t_first,
-            t_last,
-            duration_s: t_last - t_first,
-            largest_gap_s,
-            duplicate_timestamps,
-            columns,
+                })
+                .collect(),
         }
     }
 }
 
 pub use crate::math::median;
+
+/// One pdr CSV file's devices summarised as it streams (what [`crate::io::csv::parse`]
+/// keeps: the streams with samples, in column-group order), with the rest of what it reads.
+fn csv_summary(path: &Path) -> Result<(Recording, Vec<DeviceSummary>)> {
+    let lines = crate::io::text::open_lines(path)?;
+    let (mut reader, rec) = crate::io::csv::CsvReader::new(path, lines)?;
+    let kinds = reader.kinds();
+    let mut stats: Vec<StreamStats> = kinds
+        .iter()
+        .map(|&k| {
+            let s = match k {
+                SensorKind::RotationVector => Stream::new(k, &["qw", "qx", "qy", "qz"]),
+                SensorKind::Pressure => Stream::new(k, &["p"]),
+                _ => Stream::xyz(k),
+            };
+            StreamStats::new(k, &s.columns)
+        })
+        .collect();
+    while reader.next_row(&mut |kind, t, v| {
+        let i = kinds
+            .iter()
+            .position(|&k| k == kind)
+            .expect("a group's kind");
+        stats[i].push(t, v);
+    })? {}
+    let streams: Vec<StreamSummary> = stats
+        .iter()
+        .filter(|s| !s.is_empty())
+        .map(StreamStats::summary)
+        .collect();
+    if streams.is_empty() {
+        return Err(crate::Error::invalid(path, "no samples after the header"));
+    }
+    // The samples are the first device's.
+    let mut streams = Some(streams);
+    let devices = rec
+        .devices
+        .iter()
+        .map(|d| DeviceSummary {
+            name: d.name.clone(),
+            model: d.model.clone(),
+            streams: streams.take().unwrap_or_default(),
+        })
+        .collect();
+    Ok((rec, devices))
+}
 
 impl RecordingSummary {
     pub fn of(r: &Recording) -> RecordingSummary {
@@ -154,6 +258,68 @@ impl RecordingSummary {
             },
             notes: r.notes.clone(),
         }
+    }
+
+    /// [`RecordingSummary::of`] a recording read as it streams (pdr's CSV and recording
+    /// folders): the statistics gathered sample by sample, nothing kept, in memory that
+    /// does not grow with the recording; the same summary as read whole. `None` for a
+    /// format that does not stream.
+    pub fn streamed(path: &Path, format: Option<Format>) -> Result<Option<RecordingSummary>> {
+        if !(path.is_file() || path.is_dir()) {
+            return Ok(None);
+        }
+        let format = match format {
+            Some(f) => f,
+            None => crate::io::detect::detect(path)?,
+        };
+        let mut rec = match format {
+            Format::Csv => Recording::new(path, Format::Csv),
+            Format::Folder => Recording::new(path, Format::Folder),
+            _ => return Ok(None),
+        };
+        let mut devices = Vec::new();
+        if format == Format::Csv {
+            let (r, d) = csv_summary(path)?;
+            (rec.meta, rec.notes, rec.truth) = (r.meta, r.notes, r.truth);
+            devices.extend(d);
+        } else {
+            let phone = crate::io::text::find_in(path, "phone.csv").ok_or_else(|| {
+                crate::Error::invalid(path, "no phone.csv (or phone.csv.gz) here")
+            })?;
+            let (r, d) = csv_summary(&phone)?;
+            (rec.meta, rec.notes) = (r.meta, r.notes);
+            devices.extend(d.into_iter().map(|d| DeviceSummary {
+                name: "phone".into(),
+                ..d
+            }));
+            if let Some(watch) = crate::io::text::find_in(path, "watch.csv") {
+                let (w, d) = csv_summary(&watch)?;
+                devices.extend(d.into_iter().map(|d| DeviceSummary {
+                    name: "watch".into(),
+                    ..d
+                }));
+                rec.notes
+                    .extend(w.notes.into_iter().map(|n| format!("watch: {n}")));
+            }
+        }
+        for n in &mut rec.notes {
+            if n.len() > crate::error::MAX_QUOTED {
+                *n = crate::error::bounded(n);
+            }
+        }
+        let mut s = RecordingSummary::of(&rec);
+        s.devices = devices;
+        if format == Format::Folder {
+            let c = crate::io::folder::truth_counts(path)?;
+            s.ground_truth = TruthSummary {
+                steps: c.steps,
+                waypoints: c.waypoints,
+                distance_m: c.distance_m,
+                events: c.events,
+                ..Default::default()
+            };
+        }
+        Ok(Some(s))
     }
 
     /// The readable table `pdr info` prints.

@@ -96,7 +96,38 @@ fn streaming_writes_what_the_batch_path_writes() {
     }
 }
 
-/// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `steps`,
+/// `pdr info` summarises pdr's CSV and recording folders as they stream: the same table and
+/// JSON as read whole (the median rate from the intervals' counts, the ground truth counted).
+#[test]
+fn info_streams_what_the_batch_path_summarises() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk = dir.path().join("walk");
+    let w = walk.to_str().unwrap();
+    run(&[
+        "simulate",
+        "--building",
+        "--minutes",
+        "2",
+        "--seed",
+        "3",
+        "-o",
+        w,
+    ]);
+    let phone = walk.join("phone.csv");
+    for args in [
+        &["info", w][..],
+        &["info", w, "--json"][..],
+        &["info", phone.to_str().unwrap(), "--json"][..],
+    ] {
+        let streamed = run(args).stdout;
+        let mut a = BATCH.to_vec();
+        a.extend_from_slice(args);
+        assert_eq!(streamed, run(&a).stdout, "pdr {args:?}");
+        assert!(streamed.contains("pressure"), "{streamed}");
+    }
+}
+
+/// An 8-hour recording (phone 100 Hz + watch 50 Hz, 361 MB of text) through `info`, `steps`,
 /// `attitude`, `track --no-map`, `track --map auto` (the particle filter, no smoothing) and
 /// `events` (the watch alongside) in a 400 MB address space: read whole they need 0.57,
 /// 1.0, 0.98, ~1 and 0.98 GB. Measured peak (resident): 7.2, 6.6, 8.1, 8.8 and 13 MB, each
@@ -109,6 +140,26 @@ fn eight_hours_stream_in_flat_memory() {
     let w = walk.to_str().unwrap();
     run(&["simulate", "--minutes", "480", "-o", w]);
     let bin = env!("CARGO_BIN_EXE_pdr");
+    let info = std::process::Command::new("sh")
+        .args([
+            "-c",
+            &format!("ulimit -v 400000 && exec '{bin}' info '{w}' --json"),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        info.status.success(),
+        "info in 400 MB: {}",
+        String::from_utf8_lossy(&info.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    let samples = json["devices"][0]["streams"][0]["samples"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        samples > 2_880_000,
+        "{samples} samples in 8 hours at 100 Hz"
+    );
     for (cmd, extra) in [
         ("steps", ""),
         ("attitude", ""),

@@ -124,10 +124,22 @@ fn scan_positions(pos: &Path, each: &mut dyn FnMut(Waypoint) -> Result<()>) -> R
     Ok(())
 }
 
-/// What a step count needs of a folder's ground truth, read without keeping it: how many
-/// true steps (`truth_steps.csv`) and the true positions' path length (as [`read_truth`]
-/// gives them).
-pub fn truth_counts(dir: &Path) -> Result<(Option<usize>, Option<f64>)> {
+/// How much ground truth a folder holds, read without keeping it (as [`read_truth`] would
+/// give it): what `pdr steps` and `pdr info` report.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TruthCounts {
+    /// True steps (`truth_steps.csv`).
+    pub steps: Option<usize>,
+    /// True positions (`truth_positions.csv`, read as waypoints).
+    pub waypoints: Option<usize>,
+    /// Their path's length, m.
+    pub distance_m: Option<f64>,
+    /// True events (`truth_events.csv`).
+    pub events: Option<usize>,
+}
+
+/// [`TruthCounts`] of a recording folder.
+pub fn truth_counts(dir: &Path) -> Result<TruthCounts> {
     let steps = match super::text::find_in(dir, "truth_steps.csv") {
         Some(p) => {
             let (mut col, mut n) = (None, 0);
@@ -145,8 +157,10 @@ pub fn truth_counts(dir: &Path) -> Result<(Option<usize>, Option<f64>)> {
         }
         None => None,
     };
-    let distance = match WaypointStream::open(dir)? {
-        Some(mut w) if w.count >= 2 => {
+    let (mut waypoints, mut distance_m) = (None, None);
+    if let Some(mut w) = WaypointStream::open(dir)? {
+        waypoints = Some(w.count);
+        if w.count >= 2 {
             let (mut d, mut prev) = (0.0, None::<Waypoint>);
             while let Some(p) = w.next_waypoint()? {
                 if let Some(a) = prev {
@@ -154,11 +168,19 @@ pub fn truth_counts(dir: &Path) -> Result<(Option<usize>, Option<f64>)> {
                 }
                 prev = Some(p);
             }
-            Some(d)
+            distance_m = Some(d);
         }
-        _ => None,
+    }
+    let events = match super::text::find_in(dir, "truth_events.csv") {
+        Some(ev) => Some(super::events_log::read_csv(&ev)?.0.len()),
+        None => None,
     };
-    Ok((steps, distance))
+    Ok(TruthCounts {
+        steps,
+        waypoints,
+        distance_m,
+        events,
+    })
 }
 
 /// A recording folder's true positions as waypoints read as they are needed, not kept:

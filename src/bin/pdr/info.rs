@@ -7,7 +7,9 @@ use pdr::summary::RecordingSummary;
 #[derive(clap::Args)]
 #[command(
     after_help = "Examples:\n  pdr info demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz\n  pdr info tests/fixtures/oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1 --json\n  pdr info tests/fixtures/attitude/* --json\n\n\
-With several paths, a failing one is reported on stderr and the others still run (exit code 1)."
+With several paths, a failing one is reported on stderr and the others still run (exit code 1). \
+pdr's CSV and recording folders are summarised as they stream, in memory that hardly grows with \
+the recording; other formats are read whole."
 )]
 pub struct Args {
     /// Recording files or folders (.gz is read transparently).
@@ -25,8 +27,18 @@ pub fn run(a: Args) -> u8 {
     let mut summaries = Vec::new();
     let mut failed = 0usize;
     for p in &a.paths {
-        match crate::common::read(p, a.format.0) {
-            Ok(rec) => summaries.push(RecordingSummary::of(&rec)),
+        // pdr's CSV and recording folders are summarised as they stream (flat memory).
+        let streamed = match crate::common::can_stream() {
+            true => RecordingSummary::streamed(p, a.format.0),
+            false => Ok(None),
+        };
+        let summary = match streamed {
+            Ok(Some(s)) => Ok(s),
+            Ok(None) => crate::common::read(p, a.format.0).map(|r| RecordingSummary::of(&r)),
+            Err(e) => Err(e),
+        };
+        match summary {
+            Ok(s) => summaries.push(s),
             Err(e) => {
                 crate::common::print_error(&e);
                 failed += 1;

@@ -48,7 +48,8 @@ fn go(a: Args) -> pdr::Result<()> {
         None => (crate::common::read(&a.path, a.format.0)?, None),
     };
     let (true_steps, true_distance) = if source.is_some() && rec.format == pdr::Format::Folder {
-        pdr::io::folder::truth_counts(&a.path)?
+        let c = pdr::io::folder::truth_counts(&a.path)?;
+        (c.steps, c.distance_m)
     } else {
         (rec.truth.steps.as_ref().map(Vec::len), rec.truth.distance_m)
     };
