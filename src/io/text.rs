@@ -296,10 +296,18 @@ pub fn open_lines(path: &Path) -> Result<LineReader<Box<dyn std::io::BufRead + S
         ));
     }
     let input: Box<dyn std::io::BufRead + Send> = if head.starts_with(&[0x1f, 0x8b]) {
-        Box::new(std::io::BufReader::with_capacity(
-            1 << 16,
-            flate2::read::MultiGzDecoder::new(f),
-        ))
+        let mut gz =
+            std::io::BufReader::with_capacity(1 << 16, flate2::read::MultiGzDecoder::new(f));
+        // As read whole: a gzip of nothing is an empty file (a corrupt one is told at the
+        // line where its text stops).
+        if std::io::BufRead::fill_buf(&mut gz).is_ok_and(|b| b.is_empty()) {
+            return Err(Error::parse(
+                path,
+                1,
+                "expected data, found an empty file (gzip of 0 bytes)",
+            ));
+        }
+        Box::new(gz)
     } else {
         Box::new(f)
     };
