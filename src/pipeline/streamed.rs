@@ -168,10 +168,14 @@ pub fn track_each(
     // What the start and the floor need of the truth: its first waypoint.
     let first_wp = first_waypoint;
     rec.truth.waypoints = first_wp.map(|w| vec![w]);
+    if rec.devices.is_empty() {
+        rec.devices.push(crate::recording::Device::new("phone"));
+    }
     rec.devices[0].streams = kept.iter().filter(|k| !k.is_empty()).cloned().collect();
-    let start = job.start.resolve(rec)?;
+    let start = job.start.resolve(rec);
     rec.truth.waypoints = None;
     rec.devices[0].streams.clear();
+    let start = start?;
     let mut warnings = Vec::new();
     if let Some(map) = &map {
         if let StartSpec::Point(p) | StartSpec::Pose(p, _) = job.start {
