@@ -150,15 +150,8 @@ pub fn steps_and_headings_streamed(
     let mut setup = setup_for(&streamed.rec, o);
     setup.six_axis = !kinds.contains(&SensorKind::Magnetometer);
     let mut tracker = Tracker::new(setup)?;
-    let mut kept: Vec<Stream> = kinds
-        .iter()
-        .map(|&k| match k {
-            SensorKind::Pressure => Stream::new(k, &["p"]),
-            SensorKind::RotationVector => Stream::new(k, &["qw", "qx", "qy", "qz"]),
-            _ => Stream::xyz(k),
-        })
-        .collect();
-    let mut last: Vec<Option<crate::io::stream::Sample>> = vec![None; kinds.len()];
+    // The pressure is kept whole for the floor track.
+    let mut kept = crate::io::stream::Ends::new(&kinds, &[SensorKind::Pressure]);
     let (mut row, mut steps) = (Vec::new(), Vec::new());
     let take = |ups: Vec<Update>, steps: &mut Vec<Step>| {
         steps.extend(ups.into_iter().filter_map(|u| match u {
@@ -170,13 +163,8 @@ pub fn steps_and_headings_streamed(
         row.clear();
         let more = streamed.source.next_row(&mut row)?;
         for s in &row {
-            let Some(i) = kinds.iter().position(|&k| k == s.kind) else {
+            if !kept.see(s) {
                 continue;
-            };
-            if s.kind == SensorKind::Pressure || kept[i].is_empty() {
-                kept[i].push(s.t, &s.v[..s.n]);
-            } else {
-                last[i] = Some(*s);
             }
             let ups = match s.kind {
                 SensorKind::Gyroscope => tracker.push_gyro(s.t, s.xyz()),
@@ -191,15 +179,7 @@ pub fn steps_and_headings_streamed(
         }
     }
     take(tracker.finish()?, &mut steps);
-    let phone = &mut streamed.rec.devices[0];
-    for (mut k, l) in kept.into_iter().zip(last) {
-        if let Some(l) = l {
-            k.push(l.t, &l.v[..l.n]);
-        }
-        if !k.is_empty() {
-            phone.streams.push(k);
-        }
-    }
+    streamed.rec.devices[0].streams.extend(kept.into_streams());
     // The notes say which streams the attitude used, as the batch path's do.
     let notes = attitude::run::select(&streamed.rec, &o.calibs)?.notes;
     Ok(StepsAndHeadings {

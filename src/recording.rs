@@ -143,6 +143,16 @@ impl Stream {
         Stream::new(kind, &["x", "y", "z"])
     }
 
+    /// An empty stream of `kind` with pdr's columns for it: `p` for pressure, `qw,qx,qy,qz`
+    /// for the rotation vector, else `x,y,z`.
+    pub fn for_kind(kind: SensorKind) -> Stream {
+        match kind {
+            SensorKind::RotationVector => Stream::new(kind, &["qw", "qx", "qy", "qz"]),
+            SensorKind::Pressure => Stream::new(kind, &["p"]),
+            _ => Stream::xyz(kind),
+        }
+    }
+
     pub fn width(&self) -> usize {
         self.columns.len()
     }

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use crate::error::Result;
 use crate::io::Format;
-use crate::recording::{Recording, SensorKind, Stream};
+use crate::recording::{Recording, Stream};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RecordingSummary {
@@ -175,14 +175,7 @@ fn csv_summary(path: &Path) -> Result<(Recording, Vec<DeviceSummary>)> {
     let kinds = reader.kinds();
     let mut stats: Vec<StreamStats> = kinds
         .iter()
-        .map(|&k| {
-            let s = match k {
-                SensorKind::RotationVector => Stream::new(k, &["qw", "qx", "qy", "qz"]),
-                SensorKind::Pressure => Stream::new(k, &["p"]),
-                _ => Stream::xyz(k),
-            };
-            StreamStats::new(k, &s.columns)
-        })
+        .map(|&k| StreamStats::new(k, &Stream::for_kind(k).columns))
         .collect();
     while reader.next_row(&mut |kind, t, v| {
         let i = kinds

@@ -310,18 +310,22 @@ mod tests {
         }
     }
 
+    /// Up one 4 m storey by stairs (20 s from t = 60), down two by lift (8 m in 10 s from
+    /// t = 150), then up 2 m, a minute's pause, and 2 m more (t = 300 and 380).
+    fn climbs(t: f64) -> f64 {
+        let ramp = |a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
+        4.0 * ramp(60.0, 20.0) - 8.0 * ramp(150.0, 10.0)
+            + 2.0 * ramp(300.0, 8.0)
+            + 2.0 * ramp(380.0, 8.0)
+    }
+
     /// The bounds a streaming consumer relies on: no change is dated (its middle) before
     /// what `settled_until` said at any earlier sample, nor starts before `starts_after`;
     /// and the bound keeps up (within a minute of the samples on a level floor).
     #[test]
     fn no_change_is_dated_before_the_settled_time() {
         let s = EventSettings::default();
-        let z = |t: f64| {
-            let ramp = |a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
-            4.0 * ramp(60.0, 20.0) - 8.0 * ramp(150.0, 10.0)
-                + 2.0 * ramp(300.0, 8.0)
-                + 2.0 * ramp(380.0, 8.0)
-        };
+        let z = climbs;
         let (t, p) = pressure(8.0, z, 0.1);
         let mut f = FloorTracker::new(&s);
         let (mut settled, mut starts) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -346,15 +350,7 @@ mod tests {
     #[test]
     fn stairs_a_lift_and_a_pause_midway() {
         let s = EventSettings::default();
-        // Up one 4 m storey by stairs (20 s from t = 60), down two by lift (8 m in 10 s
-        // from t = 150), then up 2 m, a minute's pause, and 2 m more (t = 300 and 380).
-        let z = |t: f64| {
-            let ramp = |a: f64, d: f64| ((t - a) / d).clamp(0.0, 1.0);
-            4.0 * ramp(60.0, 20.0) - 8.0 * ramp(150.0, 10.0)
-                + 2.0 * ramp(300.0, 8.0)
-                + 2.0 * ramp(380.0, 8.0)
-        };
-        let (t, p) = pressure(8.0, z, 0.1);
+        let (t, p) = pressure(8.0, climbs, 0.1);
         let mut c = floor_changes(&t, &p, &s);
         let floors: Vec<i32> = c.iter().map(|c| c.floors).collect();
         assert_eq!(floors, vec![1, -2, 1], "{c:?}");

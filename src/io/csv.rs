@@ -408,15 +408,7 @@ fn check_sample(
 /// The whole file at once: a loop over [`CsvReader`].
 pub fn parse(path: &Path, data: &[u8]) -> Result<Recording> {
     let (mut reader, mut rec) = CsvReader::new(path, LineReader::new(path, data))?;
-    let mut streams: Vec<Stream> = reader
-        .kinds()
-        .into_iter()
-        .map(|kind| match kind {
-            SensorKind::RotationVector => Stream::new(kind, &["qw", "qx", "qy", "qz"]),
-            SensorKind::Pressure => Stream::new(kind, &["p"]),
-            _ => Stream::xyz(kind),
-        })
-        .collect();
+    let mut streams: Vec<Stream> = reader.kinds().into_iter().map(Stream::for_kind).collect();
     let kinds = reader.kinds();
     while reader.next_row(&mut |kind, t, v| {
         let i = kinds

@@ -174,9 +174,7 @@ pub fn parse_sensor(path: &Path, data: &[u8], kind: SensorKind, need: usize) -> 
         SensorKind::GyroscopeUncalibrated | SensorKind::MagnetometerUncalibrated => {
             Stream::new(kind, &UNCAL)
         }
-        SensorKind::RotationVector => Stream::new(kind, &["qw", "qx", "qy", "qz"]),
-        SensorKind::Pressure => Stream::new(kind, &["p"]),
-        _ => Stream::xyz(kind),
+        _ => Stream::for_kind(kind),
     };
     // One row a line: room for all of them at once (no regrowth copies).
     let rows = memchr::memchr_iter(b'\n', data).count() + 1;

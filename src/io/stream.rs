@@ -11,7 +11,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::io::Format;
-use crate::recording::{Recording, SensorKind};
+use crate::recording::{Recording, SensorKind, Stream};
 
 /// How long a merge waits for a silent sensor, s (a recording may lack samples for a
 /// while): as the streaming tracker does.
@@ -51,6 +51,64 @@ impl<R: std::io::BufRead + Send> SampleSource for super::csv::CsvReader<R> {
             s.v[..v.len()].copy_from_slice(v);
             out.push(s);
         })
+    }
+}
+
+/// What a streamed run keeps of a recording's samples: each stream's first and last (and,
+/// where asked, every sample of some kinds), for the notes and summaries that name them.
+pub struct Ends {
+    kinds: Vec<SensorKind>,
+    first: Vec<Stream>,
+    last: Vec<Option<Sample>>,
+    whole: Vec<SensorKind>,
+}
+
+impl Ends {
+    /// For the sensors `kinds`; those in `whole` are kept sample by sample.
+    pub fn new(kinds: &[SensorKind], whole: &[SensorKind]) -> Ends {
+        Ends {
+            kinds: kinds.to_vec(),
+            first: kinds.iter().map(|&k| Stream::for_kind(k)).collect(),
+            last: vec![None; kinds.len()],
+            whole: whole.to_vec(),
+        }
+    }
+
+    /// A sample: kept when it is its stream's first (or of a kind kept whole), else
+    /// remembered as the last. `false` for a sensor not asked for.
+    pub fn see(&mut self, s: &Sample) -> bool {
+        let Some(i) = self.kinds.iter().position(|&k| k == s.kind) else {
+            return false;
+        };
+        if self.first[i].is_empty() || self.whole.contains(&s.kind) {
+            self.first[i].push(s.t, &s.v[..s.n]);
+        } else {
+            self.last[i] = Some(*s);
+        }
+        true
+    }
+
+    /// The streams kept so far, without the last samples (those with a sample).
+    pub fn firsts(&self) -> Vec<Stream> {
+        self.first
+            .iter()
+            .filter(|k| !k.is_empty())
+            .cloned()
+            .collect()
+    }
+
+    /// The streams with a sample: the first, the last and those kept whole.
+    pub fn into_streams(self) -> Vec<Stream> {
+        self.first
+            .into_iter()
+            .zip(self.last)
+            .filter_map(|(mut k, l)| {
+                if let Some(l) = l {
+                    k.push(l.t, &l.v[..l.n]);
+                }
+                (!k.is_empty()).then_some(k)
+            })
+            .collect()
     }
 }
 

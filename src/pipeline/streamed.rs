@@ -14,7 +14,7 @@ use crate::filter::{FilterSummary, ResolvedStart, Smoothing, StartSpec};
 use crate::io::stream::{Sample, Streamed};
 use crate::map::FloorMap;
 use crate::pose::Pose;
-use crate::recording::{Recording, SensorKind, Stream, Waypoint};
+use crate::recording::{Recording, SensorKind, Waypoint};
 use crate::settings::HeadingSource;
 use crate::tracker::{MapSetup, Tracker, Update};
 
@@ -135,19 +135,10 @@ pub fn track_each(
         ));
     }
     let kinds = streamed.kinds.clone();
-    let mut kept: Vec<Stream> = kinds
-        .iter()
-        .map(|&k| match k {
-            SensorKind::Pressure => Stream::new(k, &["p"]),
-            SensorKind::RotationVector => Stream::new(k, &["qw", "qx", "qy", "qz"]),
-            _ => Stream::xyz(k),
-        })
-        .collect();
-    let mut last: Vec<Option<Sample>> = vec![None; kinds.len()];
+    let mut kept = crate::io::stream::Ends::new(&kinds, &[]);
     // The rows up to the first accelerometer sample: the start's time without a waypoint.
     let mut rows: VecDeque<Vec<Sample>> = VecDeque::new();
     let mut more = true;
-    let acc = kinds.iter().position(|&k| k == SensorKind::Accelerometer);
     while more {
         let mut row = Vec::new();
         more = streamed.source.next_row(&mut row)?;
@@ -157,13 +148,14 @@ pub fn track_each(
             break;
         }
     }
-    let first_acc = rows
+    let rec = &mut streamed.rec;
+    let mut ends = crate::io::stream::Ends::new(&[SensorKind::Accelerometer], &[]);
+    if let Some(s) = rows
         .iter()
         .flatten()
-        .find(|s| s.kind == SensorKind::Accelerometer);
-    let rec = &mut streamed.rec;
-    if let (Some(i), Some(s)) = (acc, first_acc) {
-        kept[i].push(s.t, &s.v[..s.n]);
+        .find(|s| s.kind == SensorKind::Accelerometer)
+    {
+        ends.see(s);
     }
     // What the start and the floor need of the truth: its first waypoint.
     let first_wp = first_waypoint;
@@ -171,7 +163,7 @@ pub fn track_each(
     if rec.devices.is_empty() {
         rec.devices.push(crate::recording::Device::new("phone"));
     }
-    rec.devices[0].streams = kept.iter().filter(|k| !k.is_empty()).cloned().collect();
+    rec.devices[0].streams = ends.firsts();
     let start = job.start.resolve(rec);
     rec.truth.waypoints = None;
     rec.devices[0].streams.clear();
@@ -219,13 +211,8 @@ pub fn track_each(
             None => break,
         }
         for s in &row {
-            let Some(i) = kinds.iter().position(|&k| k == s.kind) else {
+            if !kept.see(s) {
                 continue;
-            };
-            if kept[i].is_empty() {
-                kept[i].push(s.t, &s.v[..s.n]);
-            } else {
-                last[i] = Some(*s);
             }
             let ups = match s.kind {
                 SensorKind::Gyroscope => tracker.push_gyro(s.t, s.xyz()),
@@ -275,15 +262,7 @@ pub fn track_each(
         filter: filter.as_ref(),
         floors: floor_track.as_ref(),
     });
-    let phone = &mut streamed.rec.devices[0];
-    for (mut k, l) in kept.into_iter().zip(last) {
-        if let Some(l) = l {
-            k.push(l.t, &l.v[..l.n]);
-        }
-        if !k.is_empty() {
-            phone.streams.push(k);
-        }
-    }
+    streamed.rec.devices[0].streams.extend(kept.into_streams());
     Ok(StreamedRun {
         rec: streamed.rec,
         start,
