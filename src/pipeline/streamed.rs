@@ -114,12 +114,12 @@ impl Floors {
 
 /// [`super::track`] on `streamed` (see the module): every pose of the trajectory to report
 /// (the filter's, smoothed at a fixed lag when asked for, else the step-and-heading one)
-/// goes to `each` in time order, with its floor; `first_waypoint` (the ground truth's) is
+/// goes to `each` in time order, with its floor; `first_wp` (the ground truth's) is
 /// the start for [`StartSpec::FirstWaypoint`] and gives the start floor. Errors for what
 /// [`cannot_track_each`] refuses.
 pub fn track_each(
     mut streamed: Streamed,
-    first_waypoint: Option<Waypoint>,
+    first_wp: Option<Waypoint>,
     job: &TrackJob,
     map: Option<Arc<FloorMap>>,
     each: &mut dyn FnMut(&Pose) -> Result<()>,
@@ -139,7 +139,7 @@ pub fn track_each(
     // The rows up to the first accelerometer sample: the start's time without a waypoint.
     let mut rows: VecDeque<Vec<Sample>> = VecDeque::new();
     let mut more = true;
-    while more {
+    while more && kinds.contains(&SensorKind::Accelerometer) {
         let mut row = Vec::new();
         more = streamed.source.next_row(&mut row)?;
         let has_acc = row.iter().any(|s| s.kind == SensorKind::Accelerometer);
@@ -158,7 +158,6 @@ pub fn track_each(
         ends.see(s);
     }
     // What the start and the floor need of the truth: its first waypoint.
-    let first_wp = first_waypoint;
     rec.truth.waypoints = first_wp.map(|w| vec![w]);
     if rec.devices.is_empty() {
         rec.devices.push(crate::recording::Device::new("phone"));
