@@ -237,3 +237,47 @@ fn a_broken_row_while_streaming_is_reported_and_leaves_no_output() {
         assert!(!out.exists(), "{cmd:?} left {o}");
     }
 }
+
+/// A recording without the gyroscope `track` needs, by header or by samples: the batch
+/// path's message, exit 2, no output left (the streamed run checks the header first and
+/// the samples at the end).
+#[test]
+fn a_missing_sensor_while_streaming_is_the_batch_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = out.to_str().unwrap();
+    for (name, header, gyro) in [
+        ("nogyro.csv", "t,ax,ay,az", ""),
+        ("emptygyro.csv", "t,ax,ay,az,gx,gy,gz", ",,,"),
+    ] {
+        let mut text = format!("{header}\n");
+        for i in 0..3000 {
+            let t = i as f64 / 100.0;
+            let bump = 9.8 + 2.0 * (t * 11.3).sin();
+            text += &format!("{t:.2},0.1,0.2,{bump:.3}{gyro}\n");
+        }
+        let p = dir.path().join(name);
+        std::fs::write(&p, &text).unwrap();
+        let cmd = [
+            "track",
+            p.to_str().unwrap(),
+            "--no-map",
+            "--start",
+            "0,0",
+            "-o",
+            o,
+        ];
+        let r = pdr(&cmd);
+        assert_eq!(r.code, 2, "{name}: {}", r.stderr);
+        assert!(
+            r.stderr
+                .contains("needs a gyroscope stream, but the recording has only: accelerometer"),
+            "{name}: {}",
+            r.stderr
+        );
+        let mut batch = BATCH.to_vec();
+        batch.extend_from_slice(&cmd);
+        assert_eq!(r.stderr, pdr(&batch).stderr, "{name}");
+        assert!(!out.exists(), "{name} left {o}");
+    }
+}

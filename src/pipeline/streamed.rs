@@ -135,6 +135,21 @@ pub fn track_each(
         ));
     }
     let kinds = streamed.kinds.clone();
+    // The sensors every run needs, before any is read (as the whole-recording path says).
+    for need in [SensorKind::Gyroscope, SensorKind::Accelerometer] {
+        if !kinds.contains(&need) {
+            let have: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+            return Err(Error::MissingSensor {
+                path: streamed.rec.source.clone(),
+                sensor: need.name().to_string(),
+                available: if have.is_empty() {
+                    "nothing".into()
+                } else {
+                    have.join(", ")
+                },
+            });
+        }
+    }
     let mut kept = crate::io::stream::Ends::new(&kinds, &[]);
     // The rows up to the first accelerometer sample: the start's time without a waypoint.
     let mut rows: VecDeque<Vec<Sample>> = VecDeque::new();
@@ -262,6 +277,8 @@ pub fn track_each(
         floors: floor_track.as_ref(),
     });
     streamed.rec.devices[0].streams.extend(kept.into_streams());
+    // A sensor with columns but no samples fails here, as on the whole-recording path.
+    crate::attitude::run::select(&streamed.rec, &options.calibs)?;
     Ok(StreamedRun {
         rec: streamed.rec,
         start,
