@@ -194,9 +194,16 @@ pub struct WaypointStream {
 }
 
 enum WaypointSource {
-    Thread(std::sync::mpsc::Receiver<Result<Waypoint>>),
+    /// Chunks of waypoints from the reader thread, and the chunk being handed out.
+    Thread(
+        std::sync::mpsc::Receiver<Result<Vec<Waypoint>>>,
+        std::vec::IntoIter<Waypoint>,
+    ),
     Sorted(std::vec::IntoIter<Waypoint>),
 }
+
+/// Waypoints per message from the reader thread (one message each would cost a wake-up).
+const CHUNK: usize = 512;
 
 impl WaypointStream {
     /// The folder's `truth_positions.csv`; `None` without one.
@@ -213,18 +220,22 @@ impl WaypointStream {
             Ok(())
         })?;
         let source = if sorted {
-            let (tx, rx) = std::sync::mpsc::sync_channel(1024);
+            let (tx, rx) = std::sync::mpsc::sync_channel(4);
             std::thread::spawn(move || {
+                let mut chunk = Vec::with_capacity(CHUNK);
                 let r = scan_positions(&pos, &mut |w| {
-                    // The receiver gone (the run stopped): stop reading.
-                    tx.send(Ok(w))
-                        .map_err(|_| Error::Settings("stopped".into()))
+                    chunk.push(w);
+                    if chunk.len() == CHUNK {
+                        let full = std::mem::replace(&mut chunk, Vec::with_capacity(CHUNK));
+                        // The receiver gone (the run stopped): stop reading.
+                        tx.send(Ok(full))
+                            .map_err(|_| Error::Settings("stopped".into()))?;
+                    }
+                    Ok(())
                 });
-                if let Err(e) = r {
-                    let _ = tx.send(Err(e));
-                }
+                let _ = tx.send(r.map(|()| chunk));
             });
-            WaypointSource::Thread(rx)
+            WaypointSource::Thread(rx, Vec::new().into_iter())
         } else {
             let mut w = Vec::with_capacity(count);
             scan_positions(&pos, &mut |p| {
@@ -245,7 +256,15 @@ impl WaypointStream {
     /// The next waypoint in time order (the first included).
     pub fn next_waypoint(&mut self) -> Result<Option<Waypoint>> {
         match &mut self.source {
-            WaypointSource::Thread(rx) => rx.recv().map_or(Ok(None), |w| w.map(Some)),
+            WaypointSource::Thread(rx, chunk) => loop {
+                if let Some(w) = chunk.next() {
+                    return Ok(Some(w));
+                }
+                match rx.recv() {
+                    Ok(next) => *chunk = next?.into_iter(),
+                    Err(_) => return Ok(None),
+                }
+            },
             WaypointSource::Sorted(it) => Ok(it.next()),
         }
     }
