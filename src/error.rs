@@ -83,6 +83,22 @@ pub fn bounded(msg: &str) -> String {
 }
 
 impl Error {
+    /// `sensor` is missing from `path`, which has the sensors `have` (in order, repeats
+    /// next to each other said once).
+    pub fn missing_sensor(path: &Path, sensor: &str, have: &[&str]) -> Self {
+        let mut have = have.to_vec();
+        have.dedup();
+        Error::MissingSensor {
+            path: path.to_path_buf(),
+            sensor: sensor.to_string(),
+            available: if have.is_empty() {
+                "nothing".into()
+            } else {
+                have.join(", ")
+            },
+        }
+    }
+
     pub fn parse(path: &Path, line: usize, msg: impl Into<String>) -> Self {
         Error::Parse {
             path: path.to_path_buf(),

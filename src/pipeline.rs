@@ -523,6 +523,28 @@ pub fn track_streamed(
     Ok((streamed.rec, run))
 }
 
+/// A start anywhere needs a map to find the walker on.
+fn start_needs_map(job: &TrackJob, map: Option<&FloorMap>) -> Result<()> {
+    if map.is_none() && job.start == StartSpec::Anywhere {
+        return Err(Error::Settings(
+            "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// On a map: a start the user gives must be walkable (a surveyed first waypoint need not
+/// be); the warnings (a recording made on another floor than the map's).
+fn map_checks(rec: &Recording, job: &TrackJob, map: Option<&FloorMap>) -> Result<Vec<String>> {
+    let Some(map) = map else {
+        return Ok(Vec::new());
+    };
+    if let StartSpec::Point(p) | StartSpec::Pose(p, _) = job.start {
+        crate::filter::check_start(p, job.options.settings.filter.start_radius_m, &map.grid)?;
+    }
+    Ok(floor_mismatch(rec, map).into_iter().collect())
+}
+
 /// The job's options for `rec`: with `--declination auto` the declination at the place on
 /// the day (and the note that says so).
 fn options_for<'a>(
@@ -554,23 +576,12 @@ fn track_core(
     building: Option<Arc<crate::map::Building>>,
     pre: Option<StepsAndHeadings>,
 ) -> Result<TrackRun> {
-    if map.is_none() && job.start == StartSpec::Anywhere {
-        return Err(Error::Settings(
-            "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
-        ));
-    }
+    start_needs_map(job, map.as_deref())?;
     let mut start = job.start.resolve(rec)?;
     if let Some(t) = job.start_time {
         start.t0 = start_time_within(rec, t)?;
     }
-    let mut warnings = Vec::new();
-    if let Some(map) = &map {
-        // A start the user gives must be walkable; a surveyed first waypoint need not be.
-        if let StartSpec::Point(p) | StartSpec::Pose(p, _) = job.start {
-            crate::filter::check_start(p, job.options.settings.filter.start_radius_m, &map.grid)?;
-        }
-        warnings.extend(floor_mismatch(rec, map));
-    }
+    let warnings = map_checks(rec, job, map.as_deref())?;
     let (options, declination_note) = options_for(rec, job, map.as_deref());
     let sh = match pre {
         Some(sh) => sh,

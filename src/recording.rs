@@ -542,21 +542,12 @@ impl Recording {
     /// and lists what the recording has.
     pub fn require(&self, kind: SensorKind) -> Result<&Stream> {
         self.stream(kind).ok_or_else(|| {
-            let mut have: Vec<&str> = self
+            let have: Vec<&str> = self
                 .devices
                 .iter()
                 .flat_map(|d| d.streams.iter().map(|s| s.kind.name()))
                 .collect();
-            have.dedup();
-            Error::MissingSensor {
-                path: self.source.clone(),
-                sensor: kind.name().to_string(),
-                available: if have.is_empty() {
-                    "nothing".into()
-                } else {
-                    have.join(", ")
-                },
-            }
+            Error::missing_sensor(&self.source, kind.name(), &have)
         })
     }
 }

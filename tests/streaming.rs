@@ -10,6 +10,18 @@ use common::pdr;
 /// nothing else).
 const BATCH: [&str; 2] = ["--ignore-sensor", "linear_acceleration"];
 
+/// A pdr CSV of `rows` at 100 Hz whose vertical acceleration bumps like a walk's, each row
+/// ending in `rest` (the other columns of `header`).
+fn walking(header: &str, rows: usize, rest: &str) -> String {
+    let mut text = format!("{header}\n");
+    for i in 0..rows {
+        let t = i as f64 / 100.0;
+        let bump = 9.8 + 2.0 * (t * 11.3).sin();
+        text += &format!("{t:.2},0.1,0.2,{bump:.3}{rest}\n");
+    }
+    text
+}
+
 fn run(args: &[&str]) -> common::Run {
     let r = pdr(args);
     assert_eq!(r.code, 0, "pdr {args:?}: {}", r.stderr);
@@ -199,12 +211,11 @@ fn eight_hours_stream_in_flat_memory() {
 #[test]
 fn a_broken_row_while_streaming_is_reported_and_leaves_no_output() {
     let dir = tempfile::tempdir().unwrap();
-    let mut text = String::from("t,ax,ay,az,gx,gy,gz,mx,my,mz\n");
-    for i in 0..4000 {
-        let t = i as f64 / 100.0;
-        let bump = 9.8 + 2.0 * (t * 11.3).sin();
-        text += &format!("{t:.2},0.1,0.2,{bump:.3},0.01,0.02,0.03,20,0,-40\n");
-    }
+    let mut text = walking(
+        "t,ax,ay,az,gx,gy,gz,mx,my,mz",
+        4000,
+        ",0.01,0.02,0.03,20,0,-40",
+    );
     text += "40.00,0.1,0.2,oops,0.01,0.02,0.03,20,0,-40\n";
     let p = dir.path().join("broken.csv");
     std::fs::write(&p, &text).unwrap();
@@ -250,12 +261,7 @@ fn a_missing_sensor_while_streaming_is_the_batch_message() {
         ("nogyro.csv", "t,ax,ay,az", ""),
         ("emptygyro.csv", "t,ax,ay,az,gx,gy,gz", ",,,"),
     ] {
-        let mut text = format!("{header}\n");
-        for i in 0..3000 {
-            let t = i as f64 / 100.0;
-            let bump = 9.8 + 2.0 * (t * 11.3).sin();
-            text += &format!("{t:.2},0.1,0.2,{bump:.3}{gyro}\n");
-        }
+        let text = walking(header, 3000, gyro);
         let p = dir.path().join(name);
         std::fs::write(&p, &text).unwrap();
         let cmd = [

@@ -7,10 +7,10 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
-use super::{FloorTrack, TrackJob, floor_mismatch, options_for, run_notes, setup_for};
+use super::{FloorTrack, TrackJob, options_for, run_notes, setup_for};
 use crate::error::{Error, Result};
 use crate::events::{EventSource, FloorChange, FloorTracker, floors};
-use crate::filter::{FilterSummary, ResolvedStart, Smoothing, StartSpec};
+use crate::filter::{FilterSummary, ResolvedStart, Smoothing};
 use crate::io::stream::{Sample, Streamed};
 use crate::map::FloorMap;
 use crate::pose::Pose;
@@ -115,7 +115,7 @@ impl Floors {
 /// [`super::track`] on `streamed` (see the module): every pose of the trajectory to report
 /// (the filter's, smoothed at a fixed lag when asked for, else the step-and-heading one)
 /// goes to `each` in time order, with its floor; `first_wp` (the ground truth's) is
-/// the start for [`StartSpec::FirstWaypoint`] and gives the start floor. Errors for what
+/// the start for [`crate::filter::StartSpec::FirstWaypoint`] and gives the start floor. Errors for what
 /// [`cannot_track_each`] refuses.
 pub fn track_each(
     mut streamed: Streamed,
@@ -129,25 +129,17 @@ pub fn track_each(
             "cannot track as it streams: {why}"
         )));
     }
-    if map.is_none() && job.start == StartSpec::Anywhere {
-        return Err(Error::Settings(
-            "a start anywhere needs a map to find the walker on; without one give the start as x,y (or first-waypoint)".into(),
-        ));
-    }
+    super::start_needs_map(job, map.as_deref())?;
     let kinds = streamed.kinds.clone();
     // The sensors every run needs, before any is read (as the whole-recording path says).
     for need in [SensorKind::Gyroscope, SensorKind::Accelerometer] {
         if !kinds.contains(&need) {
             let have: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
-            return Err(Error::MissingSensor {
-                path: streamed.rec.source.clone(),
-                sensor: need.name().to_string(),
-                available: if have.is_empty() {
-                    "nothing".into()
-                } else {
-                    have.join(", ")
-                },
-            });
+            return Err(Error::missing_sensor(
+                &streamed.rec.source,
+                need.name(),
+                &have,
+            ));
         }
     }
     let mut kept = crate::io::stream::Ends::new(&kinds, &[]);
@@ -182,13 +174,7 @@ pub fn track_each(
     rec.truth.waypoints = None;
     rec.devices[0].streams.clear();
     let start = start?;
-    let mut warnings = Vec::new();
-    if let Some(map) = &map {
-        if let StartSpec::Point(p) | StartSpec::Pose(p, _) = job.start {
-            crate::filter::check_start(p, job.options.settings.filter.start_radius_m, &map.grid)?;
-        }
-        warnings.extend(floor_mismatch(rec, map));
-    }
+    let warnings = super::map_checks(rec, job, map.as_deref())?;
     let (options, declination) = options_for(rec, job, map.as_deref());
     let mut setup = setup_for(rec, &options);
     setup.six_axis = !kinds.contains(&SensorKind::Magnetometer);
