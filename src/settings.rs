@@ -350,6 +350,12 @@ pub fn check_attitude(s: &EkfSettings) -> Result<()> {
         ("attitude.init_sd", s.init_sd, 1e-4, 10.0),
         ("attitude.gyro_bias_sd", s.gyro_bias_sd, 0.0, 1.0),
         ("attitude.gyro_bias_walk", s.gyro_bias_walk, 0.0, 0.1),
+        (
+            "attitude.gyro_bias_acc_gain",
+            s.gyro_bias_acc_gain,
+            0.0,
+            1.0,
+        ),
         ("attitude.field_reset_s", s.field_reset_s, 0.0, 86_400.0),
     ] {
         range(k, v, lo, hi)?;

@@ -299,12 +299,11 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
 }
 
 /// The bias-injection test: 0.05 rad/s added to every axis of the six Senslogs
-/// walks' gyroscope. With the bias state (`attitude.gyro_bias_sd = 0.05`,
-/// `gyro_bias_walk = 1e-5`: what an uncalibrated phone wants) the mean angle error rises by
-/// under 1° over the clean run (measured 7.44° → 7.45° over the six walks); without it (the
-/// default, which learns the bias only at rest and while standing) it is a failure
-/// (7.29° → 35.1°): the state is not the default because indoors it costs the clean ILC and
-/// IPIN walks (docs/results.md).
+/// walks' gyroscope. With the bias state (`--attitude-preset uncalibrated`: what an
+/// uncalibrated phone wants) the mean angle error rises by under 1° over the clean run
+/// (measured 7.43° clean → 7.34° biased over the six walks); without it (the default, which
+/// learns the bias only at rest and while standing) it is a failure (7.29° → 35.1°): the
+/// state is not the default because indoors it costs the clean ILC walks (docs/results.md).
 #[test]
 #[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn an_injected_gyroscope_bias_is_learnt_by_the_bias_state() {
@@ -345,17 +344,23 @@ fn an_injected_gyroscope_bias_is_learnt_by_the_bias_state() {
             .collect();
         errs.iter().sum::<f64>() / errs.len() as f64
     };
-    let state = pdr::attitude::EkfSettings {
-        gyro_bias_sd: 0.05,
-        gyro_bias_walk: 1e-5,
-        ..Default::default()
-    };
+    let state = pdr::attitude::EkfSettings::preset("uncalibrated").unwrap();
     let (clean, biased) = (mean(state.clone(), 0.0), mean(state, 0.05));
     assert!(
         biased - clean < 1.0,
         "with the bias state: {clean:.2}° → {biased:.2}°"
     );
-    assert!(clean < 9.0, "clean with the bias state: {clean:.2}°");
+    assert!(clean < 8.0, "clean with the bias state: {clean:.2}°");
+    // The whole accelerometer gain teaches the bias the walker's accelerations.
+    let whole = pdr::attitude::EkfSettings {
+        gyro_bias_acc_gain: 1.0,
+        ..pdr::attitude::EkfSettings::uncalibrated()
+    };
+    let whole_biased = mean(whole, 0.05);
+    assert!(
+        whole_biased > biased,
+        "the whole gain {whole_biased:.2}° against {biased:.2}°"
+    );
     let default = pdr::attitude::EkfSettings::default();
     let (clean, biased) = (mean(default.clone(), 0.0), mean(default, 0.05));
     assert!(

@@ -110,6 +110,12 @@ pub struct EkfSettings {
     pub gyro_bias_sd: f64,
     /// ... and its random walk, rad/s per √s.
     pub gyro_bias_walk: f64,
+    /// The share of the accelerometer's correction the bias state takes (1: the Kalman
+    /// gain). A walker's accelerations are coloured noise (periodic at the step rate)
+    /// that the white `acc_noise` model over-trusts, and the bias integrates what it is
+    /// taught; a share of 0.3 halves what the bias state costs on clean walks (ILC,
+    /// IPIN) and learns an injected bias as well.
+    pub gyro_bias_acc_gain: f64,
 }
 
 impl Default for EkfSettings {
@@ -144,6 +150,7 @@ impl Default for EkfSettings {
             field_reset_s: 30.0,
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
+            gyro_bias_acc_gain: 0.3,
         }
     }
 }
@@ -176,6 +183,22 @@ impl EkfSettings {
             field_reset_s: 0.0,
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
+            gyro_bias_acc_gain: 1.0,
+        }
+    }
+
+    /// pdr's filter with the gyroscope's bias as a state (initial sd 0.05 rad/s, random
+    /// walk 1e-5 rad/s/√s), for phones whose gyroscope the platform does not calibrate:
+    /// it learns a bias while walking, through gravity and the magnetometer, where the
+    /// default learns it only at rest and while the walker stands. On the six Inria walks
+    /// with 0.05 rad/s added to every axis the mean angle error is 7.34° (7.43° clean;
+    /// the default: 35.1°, 7.29° clean); on calibrated phones indoors it costs (ILC site1
+    /// filter mean 3.15 m against 2.86, docs/results.md).
+    pub fn uncalibrated() -> Self {
+        EkfSettings {
+            gyro_bias_sd: 0.05,
+            gyro_bias_walk: 1e-5,
+            ..Self::default()
         }
     }
 
@@ -183,8 +206,9 @@ impl EkfSettings {
         match name {
             "default" | "pdr" => Ok(Self::default()),
             "thesis" => Ok(Self::thesis()),
+            "uncalibrated" => Ok(Self::uncalibrated()),
             _ => Err(Error::Settings(format!(
-                "unknown attitude preset '{name}'; use default or thesis"
+                "unknown attitude preset '{name}'; use default, uncalibrated or thesis"
             ))),
         }
     }

@@ -40,6 +40,8 @@ pub struct DeviationEkf {
     p_eb: Matrix3<f64>,
     p_bb: Matrix3<f64>,
     bias_state: bool,
+    /// The share of the current update's correction the bias takes.
+    bias_share: f64,
     /// Initialisation, clocks, gates and the field reference (shared with the other filter).
     core: Core,
 }
@@ -57,6 +59,7 @@ impl DeviationEkf {
             p_eb: Matrix3::zeros(),
             p_bb: Matrix3::identity() * settings.gyro_bias_sd.powi(2),
             bias_state: settings.gyro_bias_sd > 0.0,
+            bias_share: 1.0,
             core,
         })
     }
@@ -128,7 +131,9 @@ impl DeviationEkf {
         let h = rt * g;
         let hm = rt * skew(&g);
         let r = Matrix3::identity() * self.core.s.acc_noise.powi(2);
+        self.bias_share = self.core.s.gyro_bias_acc_gain;
         self.update3(&(a - h), &hm, &r);
+        self.bias_share = 1.0;
         self.core.stats.acc_updates += 1;
     }
 
@@ -241,9 +246,11 @@ impl DeviationEkf {
         let eta = k * nu;
         if self.bias_state {
             let kb = self.p_eb.transpose() * h.transpose() * s_inv;
-            self.b += kb * nu;
+            // A share α of the gain (Joseph form: P_bb −= (2α − α²) K_b S K_bᵀ).
+            let a = self.bias_share;
+            self.b += kb * nu * a;
             self.p_eb -= k * s * kb.transpose();
-            self.p_bb -= kb * s * kb.transpose();
+            self.p_bb -= kb * s * kb.transpose() * (2.0 * a - a * a);
             self.p_bb = 0.5 * (self.p_bb + self.p_bb.transpose());
         }
         self.p -= k * s * k.transpose();
@@ -586,5 +593,20 @@ mod six_axis_tests {
         assert!((b - Vector3::repeat(0.05)).norm() < 0.01, "{b}");
         let (without, _) = run(0.0);
         assert!(without > 2.0 * with, "without: {without}°, with: {with}°");
+    }
+
+    /// The `uncalibrated` preset is the default with a bias state; an unknown name lists it.
+    #[test]
+    fn the_uncalibrated_preset_has_a_bias_state() {
+        let u = EkfSettings::preset("uncalibrated").unwrap();
+        assert!(DeviationEkf::new(u.clone()).unwrap().bias_state);
+        assert!(
+            !DeviationEkf::new(EkfSettings::default())
+                .unwrap()
+                .bias_state
+        );
+        assert_eq!(u.gyro_bias_acc_gain, 0.3);
+        let e = EkfSettings::preset("raw").unwrap_err().to_string();
+        assert!(e.contains("uncalibrated"), "{e}");
     }
 }

@@ -6,7 +6,8 @@ use pdr::attitude::{self, Calibration, EkfSettings};
 
 #[derive(clap::Args, Clone)]
 pub struct AttitudeOpts {
-    /// Attitude filter preset: default (pdr's) or thesis (Kok et al. 2017 as in the thesis)
+    /// Attitude filter preset: default (pdr's), uncalibrated (pdr's with the gyroscope bias as a
+    /// state, for phones that do not calibrate it) or thesis (Kok et al. 2017 as in the thesis)
     /// [default: default, or the settings file's].
     #[arg(long, value_name = "P")]
     pub attitude_preset: Option<String>,
