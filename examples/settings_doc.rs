@@ -182,7 +182,7 @@ default yet.
         None,
     ));
     o.push_str("\nA walker's height comes from `--height`, else the recording, else `height_m`.\n");
-    o.push_str("\n## Attitude filter (`[attitude]`; `--attitude-settings FILE`, preset `--attitude-preset default|thesis`)\n\n");
+    o.push_str("\n## Attitude filter (`[attitude]`; `--attitude-settings FILE`, preset `--attitude-preset default|uncalibrated|thesis`; `uncalibrated` is `default` with `gyro_bias_sd` 0.05, `gyro_bias_walk` 1e-5)\n\n");
     o.push_str(&table(
         "src/attitude/ekf.rs",
         "EkfSettings",

@@ -76,8 +76,9 @@ fn turns_and_posture_changes_on_every_execution() {
     let w = pooled(&dir, &["--device", "watch"]);
     assert!(f(&w["turn"]["recall"]) >= 0.8, "{}", w["turn"]);
     assert!(f(&w["turn"]["precision"]) >= 0.75, "{}", w["turn"]);
-    // The watch's clock shifted by 1.5 s: recovered within 100 ms on 82 % of the
-    // executions (within 50 ms on 71 %; the devices' timestamps differ by ~30 ms).
+    // The watch's clock shifted by 1.5 s: recovered within 100 ms on 85 % of the
+    // executions (82 % before the 0.5 s scale joined the correlation; within 50 ms on 75 %,
+    // 71 % before; the devices' timestamps differ by ~30 ms).
     let r = pdr(&[
         "eval",
         "events",
@@ -95,5 +96,5 @@ fn turns_and_posture_changes_on_every_execution() {
         .map(|r| f(&r["offset_error_s"]).abs())
         .collect();
     let within = errs.iter().filter(|e| **e < 0.1).count() as f64 / errs.len() as f64;
-    assert!(within >= 0.7, "{within}");
+    assert!(within >= 0.8, "{within}");
 }

@@ -76,35 +76,55 @@ fn parabolic_peak(c0: f64, c1: f64, c2: f64) -> f64 {
     }
 }
 
+/// Half the window of [`estimate_short`]'s coarse scale, samples (0.5 s at [`FS`]).
+const COARSE_HALF: usize = 12;
+
+/// The centred mean over `2·half + 1` samples (fewer at the ends: no padding, so the ends
+/// of the two recordings, which lie at different times, add nothing to the correlation).
+fn centred_mean(x: &[f64], half: usize) -> Vec<f64> {
+    let mut cum = Vec::with_capacity(x.len() + 1);
+    cum.push(0.0);
+    for v in x {
+        cum.push(cum.last().unwrap() + v);
+    }
+    (0..x.len())
+        .map(|i| {
+            let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(x.len()));
+            (cum[hi] - cum[lo]) / (hi - lo) as f64
+        })
+        .collect()
+}
+
 /// The least overlap [`estimate_short`] works with, s.
 pub const MIN_SHORT_S: f64 = 8.0;
 
 /// Aligns short recordings (at least [`MIN_SHORT_S`]): the offset within ±`max_lag_s`
 /// (at most 3 s) that maximises the sum of the normalised correlations of |a| and |ω|
-/// (50 Hz, a 3-sample mean), refined by a parabola through the peak. On the sp-sw-har
-/// executions (12 s, phone in a pocket, watch on a wrist) it lands within 50 ms of the
-/// offset on about three quarters of them and within 100 ms on four fifths: the devices'
-/// motions share the standing up, the steps and the sitting down, but a thigh and a wrist
-/// move differently in between.
+/// (50 Hz), each at two scales (a 3-sample and a 0.5 s centred mean), refined by a
+/// parabola through the peak. On the sp-sw-har executions (12 s, phone in a pocket, watch
+/// on a wrist) it lands within 50 ms of the offset on three quarters of them and within
+/// 100 ms on 85 % (the fine scale alone: 71 % and 82 %; the coarse scale keeps the peak off
+/// a neighbouring step): the devices' motions share the standing up, the steps and the
+/// sitting down, but a thigh and a wrist move differently in between.
 pub fn estimate_short(
     phone: (&Stream, &Stream),
     watch: (&Stream, &Stream),
     max_lag_s: f64,
 ) -> Option<Offset> {
+    // Each magnitude at two scales: a 3-sample mean (the steps' detail, for the fine peak)
+    // and a 0.5 s mean (the rise, the turns and the sitting, which do not repeat at the
+    // step period: they keep the peak off a neighbouring step).
     let feature = |s: &Stream| {
-        let (t0, mut m) = magnitudes(s);
-        // A 3-sample centred mean.
-        let raw = m.clone();
-        for i in 1..m.len().saturating_sub(1) {
-            m[i] = (raw[i - 1] + raw[i] + raw[i + 1]) / 3.0;
-        }
-        normalise(&mut m);
-        (t0, m)
+        let (t0, m) = magnitudes(s);
+        let (mut fine, mut coarse) = (centred_mean(&m, 1), centred_mean(&m, COARSE_HALF));
+        normalise(&mut fine);
+        normalise(&mut coarse);
+        (t0, fine, coarse)
     };
-    let (tpa, pa) = feature(phone.0);
-    let (tpg, pg) = feature(phone.1);
-    let (twa, wa) = feature(watch.0);
-    let (twg, wg) = feature(watch.1);
+    let (tpa, pa, pa2) = feature(phone.0);
+    let (tpg, pg, pg2) = feature(phone.1);
+    let (twa, wa, wa2) = feature(watch.0);
+    let (twg, wg, wg2) = feature(watch.1);
     if (pa.len().min(wa.len()) as f64) < MIN_SHORT_S * FS {
         return None;
     }
@@ -113,13 +133,16 @@ pub fn estimate_short(
     let base = ((tpa - twa) * FS).round() as i64;
     let gyro_shift = ((tpg - tpa) - (twg - twa)) * FS;
     let span = (max_lag_s.min(3.0) * FS) as i64;
-    let score = |lag: i64| corr(&pa, &wa, lag) + corr(&pg, &wg, lag + gyro_shift.round() as i64);
+    let score = |lag: i64| {
+        let lg = lag + gyro_shift.round() as i64;
+        corr(&pa, &wa, lag) + corr(&pg, &wg, lg) + corr(&pa2, &wa2, lag) + corr(&pg2, &wg2, lg)
+    };
     let best = (base - span..=base + span).max_by(|&a, &b| score(a).total_cmp(&score(b)))?;
     let (c0, c1, c2) = (score(best - 1), score(best), score(best + 1));
     let lag = best as f64 + parabolic_peak(c0, c1, c2);
     Some(Offset {
         offset_s: twa + lag / FS - tpa,
-        confidence: (0.5 * c1).clamp(0.0, 1.0),
+        confidence: (0.25 * c1).clamp(0.0, 1.0),
     })
 }
 
