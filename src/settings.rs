@@ -372,6 +372,7 @@ pub fn check_filter(s: &PfSettings) -> Result<()> {
         ("filter.kld_bin_m", s.kld_bin_m, 0.01, 100.0),
         ("filter.kld_bin_deg", s.kld_bin_deg, 0.1, 360.0),
         ("filter.start_radius_m", s.start_radius_m, 0.0, 100.0),
+        ("filter.mode_radius_m", s.mode_radius_m, 0.0, 100.0),
         ("filter.length_sd", s.length_sd, 0.0, 1.0),
         ("filter.heading_sd_deg", s.heading_sd_deg, 0.0, 180.0),
         ("filter.offset_sd_deg", s.offset_sd_deg, 0.0, 180.0),

@@ -126,10 +126,19 @@ fn particle_filter_on_the_floor_plans() {
     let pf = &v["pooled"]["filter"]["all"];
     let shs = &v["pooled"]["shs"]["all"];
     let sm = &v["pooled"]["smoothed"]["all"];
-    // Measured (seed 1): mean 2.89, median 2.08, p75 3.61 m; smoothed 2.92, 2.09, 3.82
-    // (SHS 4.86, 3.76, 6.52).
+    // Measured (seed 1): mean 2.86, median 2.05, p75 3.60 m; smoothed (the backward paths
+    // near the most probable path) 2.65, 1.81, 3.35 (SHS 4.86, 3.76, 6.52).
     assert!(f(&pf["p75"]) <= 5.0, "{pf}");
     assert!(f(&sm["p75"]) <= 5.0, "{sm}");
+    // Offline, with the whole walk known, the smoother beats the filter.
+    assert!(
+        f(&sm["p75"]) < f(&pf["p75"]) - 0.1,
+        "smoothed {sm} vs filter {pf}"
+    );
+    assert!(
+        f(&sm["mean"]) < f(&pf["mean"]) - 0.1,
+        "smoothed {sm} vs filter {pf}"
+    );
     assert!(
         f(&pf["mean"]) < 0.8 * f(&shs["mean"]),
         "filter {pf} vs SHS {shs}"

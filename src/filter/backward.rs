@@ -50,22 +50,22 @@ pub(crate) enum Link {
 
 /// One particle as the smoother keeps it.
 #[derive(Clone, Copy, Debug)]
-struct Snap {
-    x: f32,
-    y: f32,
+pub(super) struct Snap {
+    pub(super) x: f32,
+    pub(super) y: f32,
     sin_off: f32,
     cos_off: f32,
-    scale: f32,
-    level: u16,
+    pub(super) scale: f32,
+    pub(super) level: u16,
 }
 
-struct Level {
-    snaps: Vec<Snap>,
+pub(super) struct Level {
+    pub(super) snaps: Vec<Snap>,
     /// Cumulative normalised weights (for drawing by weight).
-    cum: Vec<f64>,
+    pub(super) cum: Vec<f64>,
     /// Each particle's ancestor in the level before.
     parent: Vec<u32>,
-    link: Link,
+    pub(super) link: Link,
 }
 
 /// The backward smoother's parameters (from the filter's settings).
@@ -78,16 +78,20 @@ pub(crate) struct BackwardParams {
     /// The offset's and scale's random walk per step (sd), already widened.
     pub offset_sd: f64,
     pub scale_sd: f64,
+    /// The Viterbi estimate: the paths within this distance of the most probable one, m.
+    pub mode_radius: f64,
     pub seed: u64,
 }
 
 pub(crate) struct History {
     lag: Option<usize>,
-    levels: VecDeque<Level>,
+    pub(super) levels: VecDeque<Level>,
     /// Level index of `levels[0]` (level 0: the start, level k: after step k).
     first: usize,
-    p: BackwardParams,
-    rng: SmallRng,
+    pub(super) p: BackwardParams,
+    pub(super) rng: SmallRng,
+    /// The most probable path (`super::map_path`) instead of the backward paths' mean.
+    map_path: bool,
 }
 
 impl History {
@@ -98,6 +102,40 @@ impl History {
             first: 0,
             rng: SmallRng::seed_from_u64(p.seed ^ 0x5eed_bac4_a11d),
             p,
+            map_path: false,
+        }
+    }
+
+    /// Estimates by the most probable path through the clouds (Viterbi) instead.
+    pub fn with_map_path(mut self) -> Self {
+        self.map_path = true;
+        self
+    }
+
+    /// The paths from the last level down to `lo`, by the chosen estimator.
+    fn smooth(&mut self, lo: usize, plans: &[&Grid], emit: impl FnMut(usize, Estimate)) {
+        if self.map_path {
+            // The most probable path picks the mode; the backward paths near it give the
+            // estimate (one path alone zigzags with the per-step noise).
+            let mut at = vec![(0.0f64, 0.0f64); self.levels.len()];
+            self.viterbi(lo, plans, |d, e| at[d] = (e.x, e.y));
+            let r2 = self.p.mode_radius.powi(2);
+            let mut emit = emit;
+            let mut near = Vec::with_capacity(self.p.paths);
+            self.simulate_paths(lo, plans, |d, snaps, paths| {
+                let (x, y) = at[d];
+                near.clear();
+                near.extend(paths.iter().copied().filter(|&i| {
+                    let s = snaps[i as usize];
+                    (s.x as f64 - x).powi(2) + (s.y as f64 - y).powi(2) <= r2
+                }));
+                emit(
+                    d,
+                    mean_of(snaps, if near.is_empty() { paths } else { &near }),
+                );
+            });
+        } else {
+            self.simulate(lo, plans, emit);
         }
     }
 
@@ -160,7 +198,7 @@ impl History {
         let m = n - lag;
         let lo = m - self.first;
         let mut out = None;
-        self.simulate(lo, plans, |d, e| {
+        self.smooth(lo, plans, |d, e| {
             if d == lo {
                 out = Some(e);
             }
@@ -206,7 +244,7 @@ impl History {
         }
         let first = self.first;
         let mut out = Vec::with_capacity(self.levels.len());
-        self.simulate(0, plans, |d, e| {
+        self.smooth(0, plans, |d, e| {
             if first + d >= 1 {
                 out.push((first + d - 1, e));
             }
@@ -220,6 +258,16 @@ impl History {
     /// Runs the paths from the last level down to level `lo` (deque index), calling
     /// `emit(index, estimate)` at each, last level first.
     fn simulate(&mut self, lo: usize, plans: &[&Grid], mut emit: impl FnMut(usize, Estimate)) {
+        self.simulate_paths(lo, plans, |d, snaps, paths| emit(d, mean_of(snaps, paths)));
+    }
+
+    /// [`History::simulate`] handing each level's paths (indices into its snaps) to `visit`.
+    pub(super) fn simulate_paths(
+        &mut self,
+        lo: usize,
+        plans: &[&Grid],
+        mut emit: impl FnMut(usize, &[Snap], &[u32]),
+    ) {
         let top = self.levels.len() - 1;
         let m = self.p.paths.max(1);
         // Systematic draw of the paths' last states by the final weights.
@@ -234,7 +282,7 @@ impl History {
             }
             paths.push(i as u32);
         }
-        emit(top, mean_of(&self.levels[top].snaps, &paths));
+        emit(top, &self.levels[top].snaps, &paths);
         let walls: Vec<_> = plans.iter().map(|g| g.collider()).collect();
         let q = self.p;
         for d in (lo..top).rev() {
@@ -290,7 +338,7 @@ impl History {
                     }
                 };
             }
-            emit(d, mean_of(&self.levels[d].snaps, &paths));
+            emit(d, &self.levels[d].snaps, &paths);
         }
     }
 }
@@ -304,7 +352,13 @@ fn draw(cum: &[f64], rng: &mut SmallRng) -> usize {
 
 /// log f(s | q): the motion model's transition density from `q` to `s` for a measured step
 /// of `length` at the heading with sine and cosine `(sh, ch)` (see the module's formula).
-fn log_density(s: &Snap, q: &Snap, length: f64, (sh, ch): (f64, f64), p: &BackwardParams) -> f64 {
+pub(super) fn log_density(
+    s: &Snap,
+    q: &Snap,
+    length: f64,
+    (sh, ch): (f64, f64),
+    p: &BackwardParams,
+) -> f64 {
     let (so, co) = (q.sin_off as f64, q.cos_off as f64);
     // The azimuth H + o_q by angle addition.
     let (st, ct) = (sh * co + ch * so, ch * co - sh * so);
@@ -326,7 +380,7 @@ fn log_density(s: &Snap, q: &Snap, length: f64, (sh, ch): (f64, f64), p: &Backwa
 }
 
 /// The mean and spread of the paths' positions at one level.
-fn mean_of(snaps: &[Snap], paths: &[u32]) -> Estimate {
+pub(super) fn mean_of(snaps: &[Snap], paths: &[u32]) -> Estimate {
     // Paths on several floors: those on the floor most of them are on.
     let first = paths.first().map_or(0, |&i| snaps[i as usize].level);
     if paths.iter().any(|&i| snaps[i as usize].level != first) {

@@ -5,6 +5,7 @@ mod backward;
 pub mod estimate;
 mod kld;
 pub mod map_filter;
+mod map_path;
 mod motion;
 pub mod particle;
 pub mod resampling;

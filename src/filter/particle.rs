@@ -68,17 +68,22 @@ pub struct PfSettings {
     pub cluster_radius_m: f64,
     /// A smoothed trajectory besides the filter's (see [`Smoothing`]).
     pub smoothing: Smoothing,
-    /// How the smoothed trajectory is made: `backward` (backward simulation with the
-    /// motion model, Godsill, Doucet & West 2004) or `ancestry` (the particles' genealogy).
+    /// How the smoothed trajectory is made: `viterbi` (the backward paths around the most
+    /// probable path, Godsill, Doucet & West 2001), `backward` (the mean of backward
+    /// simulation with the motion model, Godsill, Doucet & West 2004) or `ancestry` (the
+    /// particles' genealogy).
     pub smoother: Smoother,
     /// Backward smoother: paths drawn back through the clouds (the smoothed estimate is
-    /// their mean).
+    /// their mean), and the particles per step the `viterbi` smoother's path chooses from.
     pub backward_paths: usize,
     /// Backward smoother: Metropolis-Hastings moves per path and step (from its ancestor).
     pub backward_moves: usize,
     /// Backward smoother: the widening of the offset's and scale's random walks in the
     /// backward density (1: the forward model's; wider lets paths change particles).
     pub backward_widen: f64,
+    /// `viterbi` smoother: the smoothed estimate is the mean of the backward paths within
+    /// this distance of the most probable path, m.
+    pub mode_radius_m: f64,
     /// When every particle's step crosses a wall, let the cloud pass (keep the weights of
     /// the step before) up to this many steps in a row before re-seeding around the last
     /// estimate: one wrong heading should not throw the cloud away.
@@ -120,10 +125,11 @@ impl Default for PfSettings {
             estimate: EstimateKind::Mmse,
             cluster_radius_m: 3.0,
             smoothing: Smoothing::Off,
-            smoother: Smoother::Backward,
+            smoother: Smoother::Viterbi,
             backward_paths: 100,
             backward_moves: 10,
             backward_widen: 5.0,
+            mode_radius_m: 3.0,
             max_wall_passes: 3,
             landmark_sd_m: 1.5,
             unknown_heading: false,
@@ -232,6 +238,7 @@ fn backward_params(s: &PfSettings) -> BackwardParams {
         heading_sd: s.heading_sd_deg.to_radians().max(1e-4),
         offset_sd: (s.offset_walk_deg.to_radians() * widen).max(1e-4),
         scale_sd: (s.scale_walk * widen).max(1e-5),
+        mode_radius: s.mode_radius_m.max(0.0),
         seed: s.seed,
     }
 }
@@ -300,16 +307,25 @@ impl ParticleFilter {
             origin: Vec::with_capacity(settings.particles),
             lineage: match settings.smoother {
                 Smoother::Ancestry => Lineage::new(settings.smoothing),
-                Smoother::Backward => None,
+                Smoother::Backward | Smoother::Viterbi => None,
             },
-            history: match (settings.smoother, settings.smoothing) {
-                (Smoother::Backward, Smoothing::Lag(l)) => {
-                    Some(History::new(Some(l), backward_params(&settings)))
+            history: {
+                let lag = match settings.smoothing {
+                    Smoothing::Off => None,
+                    Smoothing::Lag(l) => Some(Some(l)),
+                    Smoothing::All => Some(None),
+                };
+                match (settings.smoother, lag) {
+                    // The most probable path needs the whole walk to tell which mode wins:
+                    // with a fixed lag it is the backward paths' mean.
+                    (Smoother::Viterbi, Some(None)) => {
+                        Some(History::new(None, backward_params(&settings)).with_map_path())
+                    }
+                    (Smoother::Backward | Smoother::Viterbi, Some(lag)) => {
+                        Some(History::new(lag, backward_params(&settings)))
+                    }
+                    _ => None,
                 }
-                (Smoother::Backward, Smoothing::All) => {
-                    Some(History::new(None, backward_params(&settings)))
-                }
-                _ => None,
             },
             hist_origin: Vec::new(),
             link: Link::None,
@@ -1108,6 +1124,46 @@ mod tests {
             b.n_eff
         );
         assert!((b.y - a.y).abs() < 0.5, "backward {b:?} ancestry {a:?}");
+    }
+
+    /// An L of two corridors (north and east of the start) and a start heading that is
+    /// unknown: walking straight ahead, the cloud holds both corridors. The backward paths'
+    /// mean falls between them (into the wall); the Viterbi estimate keeps to one.
+    #[test]
+    fn the_viterbi_estimate_keeps_to_one_corridor_where_the_mean_falls_between() {
+        let mut g = Grid::new(400, 400, 0.1);
+        g.fill_rect(0.0, 0.0, 40.0, 40.0, Cell::Obstacle);
+        g.fill_rect(19.0, 19.0, 21.0, 39.9, Cell::Free);
+        g.fill_rect(19.0, 19.0, 39.9, 21.0, Cell::Free);
+        let run = |smoother: Smoother| {
+            let s = PfSettings {
+                smoother,
+                smoothing: Smoothing::All,
+                start_radius_m: 0.5,
+                offset_sd_deg: 180.0,
+                ..Default::default()
+            };
+            let mut pf = ParticleFilter::new(s, [20.0, 20.0], &g).unwrap();
+            for _ in 0..25 {
+                pf.step(0.7, 0.0, &g);
+            }
+            pf.finish(&g)
+        };
+        let in_north = |e: &Estimate| (e.x - 20.0).abs() < 1.2 && e.y > 19.0;
+        let in_east = |e: &Estimate| (e.y - 20.0).abs() < 1.2 && e.x > 19.0;
+        let vit = run(Smoother::Viterbi);
+        assert_eq!(vit.len(), 25);
+        let late = &vit[8..];
+        assert!(
+            late.iter().all(|(_, e)| in_north(e)) || late.iter().all(|(_, e)| in_east(e)),
+            "{:?}",
+            late.iter().map(|(_, e)| (e.x, e.y)).collect::<Vec<_>>()
+        );
+        let back = run(Smoother::Backward);
+        assert!(
+            back[8..].iter().any(|(_, e)| !in_north(e) && !in_east(e)),
+            "the backward mean stayed in a corridor: both modes were not kept"
+        );
     }
 
     #[test]

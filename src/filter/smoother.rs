@@ -68,11 +68,17 @@ impl From<Smoothing> for String {
 pub enum Smoother {
     /// Backward simulation through the stored clouds with the motion model's density
     /// (Godsill, Doucet & West 2004; see `filter::backward`).
-    #[default]
     Backward,
     /// The particles' ancestry (Kitagawa 1996): cheap, but after a few resamplings every
     /// survivor shares one ancestor, so the early walk is one particle's path.
     Ancestry,
+    /// The mean of the backward paths within `mode_radius_m` of the most probable path
+    /// through the stored clouds (Viterbi over `backward_paths` particles per step;
+    /// Godsill, Doucet & West 2001; see `filter::map_path`): the estimate keeps to one
+    /// corridor where the mean of all paths would fall between two. Offline (the whole
+    /// walk) only: with a fixed lag it is [`Smoother::Backward`].
+    #[default]
+    Viterbi,
 }
 
 /// One particle at one step: where it was, and which particle of the step before it

@@ -100,10 +100,10 @@ pub struct TrackOpts {
     /// the header), on top of --settings.
     #[arg(long, value_name = "FILE")]
     pub pf_settings: Option<PathBuf>,
-    /// A smoothed trajectory (backward simulation through the stored particle clouds, or
-    /// the ancestry with `smoother = "ancestry"` in --pf-settings): `off`, `all` (offline,
-    /// the whole walk) or a fixed lag in steps (e.g. 10: each step estimated 10 steps
-    /// later). Default: off for `track`, all for `eval track` (which reports the filter and
+    /// A smoothed trajectory (offline: the backward paths through the stored particle
+    /// clouds near the most probable path; with a lag: their mean; `smoother = "backward"`
+    /// or `"ancestry"` in --pf-settings for the others): `off`, `all` (offline, the whole
+    /// walk) or a fixed lag in steps (e.g. 10: each step estimated 10 steps later). Default: off for `track`, all for `eval track` (which reports the filter and
     /// the smoothed trajectory side by side).
     #[arg(long, value_name = "off|all|LAG")]
     pub smooth: Option<pdr::filter::Smoothing>,
