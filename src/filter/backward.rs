@@ -30,7 +30,7 @@ use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
 use super::particle::{Estimate, Particle};
-use crate::map::Grid;
+use crate::map::{Collider, Grid};
 
 /// How one cloud came from the one before.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -319,15 +319,7 @@ impl History {
                                 if from.level != s.level && !climb {
                                     continue;
                                 }
-                                if check
-                                    && from.level == s.level
-                                    && walls[s.level as usize].blocked(
-                                        from.x as f64,
-                                        from.y as f64,
-                                        s.x as f64,
-                                        s.y as f64,
-                                    )
-                                {
+                                if check && crosses_wall(&walls, &from, &s) {
                                     continue;
                                 }
                                 j = c;
@@ -341,6 +333,13 @@ impl History {
             emit(d, &self.levels[d].snaps, &paths);
         }
     }
+}
+
+/// Whether the step from `from` to `to` on one floor crosses a wall of that floor's plan
+/// (a step between floors is a climb: no wall check across plans).
+pub(super) fn crosses_wall(walls: &[Collider<'_>], from: &Snap, to: &Snap) -> bool {
+    from.level == to.level
+        && walls[to.level as usize].blocked(from.x as f64, from.y as f64, to.x as f64, to.y as f64)
 }
 
 /// Draws an index by cumulative weights.

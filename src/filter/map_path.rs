@@ -15,7 +15,7 @@
 //! mean of the backward paths falls between two corridors that the cloud still holds, this
 //! path keeps to one of them for the whole walk. Cost O(M²) density evaluations per step.
 
-use super::backward::{History, Link, Snap, log_density};
+use super::backward::{History, Link, Snap, crosses_wall, log_density};
 use super::particle::Estimate;
 use crate::map::Grid;
 
@@ -89,10 +89,7 @@ impl History {
                             let k = argmax_by(&scores);
                             let (v, l) = scores.swap_remove(k);
                             let from = lower.snaps[cl[l as usize] as usize];
-                            if check
-                                && from.level == s.level
-                                && blocked(&walls[s.level as usize], &from, &s)
-                            {
+                            if check && crosses_wall(&walls, &from, &s) {
                                 continue;
                             }
                             next[u] = v;
@@ -141,10 +138,6 @@ impl History {
         }
         out
     }
-}
-
-fn blocked(walls: &crate::map::Collider<'_>, from: &Snap, to: &Snap) -> bool {
-    walls.blocked(from.x as f64, from.y as f64, to.x as f64, to.y as f64)
 }
 
 fn argmax(v: &[f64]) -> usize {
