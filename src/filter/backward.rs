@@ -272,16 +272,7 @@ impl History {
         let m = self.p.paths.max(1);
         // Systematic draw of the paths' last states by the final weights.
         let u0: f64 = self.rng.random();
-        let cum = &self.levels[top].cum;
-        let mut paths: Vec<u32> = Vec::with_capacity(m);
-        let mut i = 0;
-        for k in 0..m {
-            let u = (k as f64 + u0) / m as f64;
-            while i + 1 < cum.len() && cum[i] < u {
-                i += 1;
-            }
-            paths.push(i as u32);
-        }
+        let mut paths = systematic(&self.levels[top].cum, m, u0);
         emit(top, &self.levels[top].snaps, &paths);
         let walls: Vec<_> = plans.iter().map(|g| g.collider()).collect();
         let q = self.p;
@@ -340,6 +331,21 @@ impl History {
 pub(super) fn crosses_wall(walls: &[Collider<'_>], from: &Snap, to: &Snap) -> bool {
     from.level == to.level
         && walls[to.level as usize].blocked(from.x as f64, from.y as f64, to.x as f64, to.y as f64)
+}
+
+/// `m` indices drawn systematically by cumulative weights `cum` from the offset `u0` in
+/// [0, 1), in increasing order (repeats where a weight covers several draws).
+pub(super) fn systematic(cum: &[f64], m: usize, u0: f64) -> Vec<u32> {
+    let mut out = Vec::with_capacity(m);
+    let mut i = 0;
+    for k in 0..m {
+        let u = (k as f64 + u0) / m as f64;
+        while i + 1 < cum.len() && cum[i] < u {
+            i += 1;
+        }
+        out.push(i as u32);
+    }
+    out
 }
 
 /// Draws an index by cumulative weights.

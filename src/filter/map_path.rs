@@ -15,7 +15,7 @@
 //! mean of the backward paths falls between two corridors that the cloud still holds, this
 //! path keeps to one of them for the whole walk. Cost O(M²) density evaluations per step.
 
-use super::backward::{History, Link, Snap, crosses_wall, log_density};
+use super::backward::{History, Link, Snap, crosses_wall, log_density, systematic};
 use super::particle::Estimate;
 use crate::map::Grid;
 
@@ -123,19 +123,9 @@ impl History {
 
     /// Up to `m` distinct particles of level `d`, drawn systematically by weight.
     fn draw_distinct(&mut self, d: usize, m: usize) -> Vec<u32> {
-        let cum = &self.levels[d].cum;
         let u0: f64 = rand::Rng::random(&mut self.rng);
-        let mut out: Vec<u32> = Vec::with_capacity(m);
-        let mut i = 0;
-        for k in 0..m {
-            let u = (k as f64 + u0) / m as f64;
-            while i + 1 < cum.len() && cum[i] < u {
-                i += 1;
-            }
-            if out.last() != Some(&(i as u32)) {
-                out.push(i as u32);
-            }
-        }
+        let mut out = systematic(&self.levels[d].cum, m, u0);
+        out.dedup();
         out
     }
 }
