@@ -229,7 +229,7 @@ default yet.
 | `per_person` | per-person K values, by the recordings' `person` metadata |
 
 Without a profile pdr uses Tian with K = 0.3076 (fitted on the 180 SLE `test_path1` walks)
-and a height of 1.75 m unless the recording states one.
+and a height of 1.70 m unless the recording states one.
 ",
     );
     o

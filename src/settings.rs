@@ -67,7 +67,11 @@ impl Default for LengthSettings {
             model: LengthModel::Tian,
             k: 0.3076,
             alpha: 0.5,
-            height_m: Some(1.75),
+            // The walker nobody measured: 1.70 m lies between the sexes' mean adult heights
+            // in most of Europe and North America (NCD-RisC 2016, eLife 5:e13410). The SLE
+            // walkers K was fitted on average 1.77 m, and the ILC and IPIN walkers' steps are
+            // shorter than the model's at 1.75 m (their SHS paths 8 % and 15-22 % too long).
+            height_m: Some(1.70),
             per_person: BTreeMap::new(),
         }
     }
@@ -379,6 +383,7 @@ pub fn check_filter(s: &PfSettings) -> Result<()> {
         ("filter.offset_walk_deg", s.offset_walk_deg, 0.0, 90.0),
         ("filter.scale_sd", s.scale_sd, 0.0, 1.0),
         ("filter.scale_walk", s.scale_walk, 0.0, 1.0),
+        ("filter.scale_revert", s.scale_revert, 0.0, 1.0),
         ("filter.resample_below", s.resample_below, 0.0, 1.0),
         ("filter.cluster_radius_m", s.cluster_radius_m, 0.01, 100.0),
         (

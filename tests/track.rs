@@ -126,8 +126,8 @@ fn particle_filter_on_the_floor_plans() {
     let pf = &v["pooled"]["filter"]["all"];
     let shs = &v["pooled"]["shs"]["all"];
     let sm = &v["pooled"]["smoothed"]["all"];
-    // Measured (seed 1): mean 2.86, median 2.05, p75 3.60 m; smoothed (the backward paths
-    // near the most probable path) 2.65, 1.81, 3.35 (SHS 4.86, 3.76, 6.52).
+    // Measured (seed 1): mean 2.92, median 1.96, p75 3.66 m; smoothed (the backward paths
+    // near the most probable path) 2.72, 1.86, 3.27 (SHS 4.61, 3.62, 6.16).
     assert!(f(&pf["p75"]) <= 5.0, "{pf}");
     assert!(f(&sm["p75"]) <= 5.0, "{sm}");
     // Offline, with the whole walk known, the smoother beats the filter.

@@ -14,11 +14,12 @@
 //! f(x' | x^j) = N(r / λ_j − 1; 0, σ_l²) · N(α − H − o_j; 0, σ_h²) / (λ_j r),
 //! r = |x' − x^j|, α its azimuth, λ_j = L · scale_j,
 //!
-//! times the random walks of offset and scale, and zero when the segment crosses a wall (the
-//! wall constraint holds backwards too). The offset and scale walks are narrow (1°, 0.005 a
-//! step): taken at face value almost no other particle could precede a path, and backward
+//! times the random walk of the offset and the AR(1) step of the scale (mean
+//! scale_j + ρ(1 − scale_j)), and zero when the segment crosses a wall (the wall constraint
+//! holds backwards too). The offset and scale walks are narrow (1°, 0.02 a step): taken at
+//! face value almost no other particle could precede a path, and backward
 //! simulation would fall back to the ancestry. Their densities are widened by
-//! `unknowns_widen` (a kernel on the per-walk unknowns, as in regularised particle filters).
+//! `backward_widen` (a kernel on the per-walk unknowns, as in regularised particle filters).
 //!
 //! The smoothed estimate at step k is the mean of the paths. Fixed lag L: each step runs the
 //! paths back L levels (bounded memory: L + 1 clouds); `All`: once at the end over the whole
@@ -78,6 +79,8 @@ pub(crate) struct BackwardParams {
     /// The offset's and scale's random walk per step (sd), already widened.
     pub offset_sd: f64,
     pub scale_sd: f64,
+    /// The scale's pull toward 1 per step (the forward model's).
+    pub scale_revert: f64,
     /// The Viterbi estimate: the paths within this distance of the most probable one, m.
     pub mode_radius: f64,
     pub seed: u64,
@@ -380,7 +383,8 @@ pub(super) fn log_density(
     let dh = da / p.heading_sd;
     // The offset's change by its sine (the walk is small), the scale's directly.
     let d_off = (s.sin_off * q.cos_off - s.cos_off * q.sin_off) as f64 / p.offset_sd;
-    let d_sc = (s.scale - q.scale) as f64 / p.scale_sd;
+    let q_sc = q.scale as f64;
+    let d_sc = (s.scale as f64 - q_sc - p.scale_revert * (1.0 - q_sc)) / p.scale_sd;
     -0.5 * (dl * dl + dh * dh + d_off * d_off + d_sc * d_sc) - (lambda * r).ln()
 }
 

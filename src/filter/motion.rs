@@ -44,6 +44,7 @@ fn move_with<'a, 'b: 'a>(
     // normal one in this loop).
     let off_walk = 3f64.sqrt() * s.offset_walk_deg.to_radians();
     let sc_walk = 3f64.sqrt() * s.scale_walk;
+    let revert = s.scale_revert.clamp(0.0, 1.0);
     let (sh, ch) = heading.sin_cos();
     let mut m = Moments::default();
     for p in particles.iter_mut() {
@@ -74,7 +75,9 @@ fn move_with<'a, 'b: 'a>(
         // Keep (cos, sin) on the unit circle (one Newton step for 1/√(c² + s²)).
         let k = 1.5 - 0.5 * (so * so + co * co);
         (p.sin_off, p.cos_off) = (so * k, co * k);
-        p.scale = (p.scale + sc_walk * (2.0 * rng.random::<f64>() - 1.0)).clamp(0.3, 3.0);
+        p.scale =
+            (p.scale + revert * (1.0 - p.scale) + sc_walk * (2.0 * rng.random::<f64>() - 1.0))
+                .clamp(0.3, 3.0);
         m.add(p.w.max(0.0), nx - rx, ny - ry);
     }
     m

@@ -50,10 +50,18 @@ pub struct PfSettings {
     pub offset_sd_deg: f64,
     /// Random walk of the heading offset per step, degrees.
     pub offset_walk_deg: f64,
-    /// Initial spread of the step-length scale (around 1).
+    /// Spread of the step-length scale around 1, at the start and (with `scale_revert`)
+    /// at every step after.
     pub scale_sd: f64,
-    /// Random walk of the scale per step.
+    /// The scale's random increment per step (sd). With `scale_revert` ρ > 0 the scale's
+    /// spread stays at `scale_walk / √(ρ(2 − ρ))`: the default 0.0195 keeps it at 0.08.
     pub scale_walk: f64,
+    /// The scale's pull back toward 1 per step, ρ: an AR(1) (Ornstein-Uhlenbeck) prior,
+    /// `scale ← scale + ρ(1 − scale) + walk`, instead of a free random walk (ρ = 0). The
+    /// walls favour short steps whatever the walker's (a shrunken path strays less and
+    /// never overshoots a corridor's end), so a free walk sinks: on the simulated walks
+    /// (true scale 0.97) the cloud's scale ended at 0.78 ± 0.12, with ρ = 0.03 at 0.95.
+    pub scale_revert: f64,
     /// Resample when N_eff falls below this fraction of N (thesis: 2/3).
     pub resample_below: f64,
     /// The resampling scheme: systematic (thesis), stratified, multinomial or residual.
@@ -118,7 +126,9 @@ impl Default for PfSettings {
             // walls later), and with sd 0.15 the cloud's scale sank to 0.81 on ILC site1
             // while the SHS path is only 8 % longer than the waypoint polyline.
             scale_sd: 0.08,
-            scale_walk: 0.005,
+            // 0.08 · √(ρ(2 − ρ)) with ρ = 0.03: the spread stays at scale_sd.
+            scale_walk: 0.0195,
+            scale_revert: 0.03,
             resample_below: 2.0 / 3.0,
             resampling: Resampling::Systematic,
             seed: 1,
@@ -238,6 +248,7 @@ fn backward_params(s: &PfSettings) -> BackwardParams {
         heading_sd: s.heading_sd_deg.to_radians().max(1e-4),
         offset_sd: (s.offset_walk_deg.to_radians() * widen).max(1e-4),
         scale_sd: (s.scale_walk * widen).max(1e-5),
+        scale_revert: s.scale_revert.clamp(0.0, 1.0),
         mode_radius: s.mode_radius_m.max(0.0),
         seed: s.seed,
     }
@@ -927,6 +938,44 @@ mod tests {
         assert!((4.0..6.0).contains(&e.x), "estimate x = {}", e.x);
         assert!((e.y - 32.5).abs() < 4.0, "estimate y = {}", e.y);
         assert_eq!(pf.recoveries(), 0);
+    }
+
+    #[test]
+    fn the_step_scale_does_not_sink_in_a_room_walked_to_and_fro() {
+        // A closed 10 × 6 m room; the walker paces 7.7 m east and back, turning 1 m short
+        // of the walls, with exact steps (true scale 1) and a slow ±5° heading error. The
+        // walls kill only overshooting particles, and a shrunken path strays less: under a
+        // free random walk the cloud's scale sinks, the AR(1) prior holds it.
+        let mut g = Grid::new(120, 80, 0.1);
+        g.fill_rect(0.0, 0.0, 12.0, 0.99, Cell::Obstacle);
+        g.fill_rect(0.0, 7.0, 12.0, 8.0, Cell::Obstacle);
+        g.fill_rect(0.0, 0.0, 0.99, 8.0, Cell::Obstacle);
+        g.fill_rect(11.0, 0.0, 12.0, 8.0, Cell::Obstacle);
+        let scale_after = |s: PfSettings| {
+            let mut pf = ParticleFilter::new(s, [2.0, 4.0], &g).unwrap();
+            let mut k = 0;
+            for leg in 0..16 {
+                let dir = if leg % 2 == 0 { 90f64 } else { 270.0 };
+                for _ in 0..11 {
+                    let err = 5.0 * (k as f64 * 0.05).sin();
+                    pf.step(0.7, (dir + err).to_radians(), &g);
+                    k += 1;
+                }
+            }
+            let (w, ws) = pf
+                .particles()
+                .iter()
+                .fold((0.0, 0.0), |(w, ws), p| (w + p.w, ws + p.w * p.scale));
+            ws / w
+        };
+        let held = scale_after(PfSettings::default());
+        let free = scale_after(PfSettings {
+            scale_revert: 0.0,
+            scale_walk: 0.005,
+            ..PfSettings::default()
+        });
+        assert!(held > 0.93, "AR(1) prior: scale {held}");
+        assert!(free < held - 0.05, "free walk {free}, AR(1) {held}");
     }
 
     #[test]

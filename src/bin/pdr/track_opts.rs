@@ -56,7 +56,7 @@ pub struct TrackOpts {
     #[arg(long, value_name = "FILE", requires = "map")]
     pub landmarks: Option<PathBuf>,
     /// A step-length profile from `pdr fit-steps` (default: Tian, K = 0.3076 from the SLE
-    /// walks, height 1.75 m unless known).
+    /// walks, height 1.70 m unless known).
     #[arg(long, value_name = "FILE")]
     pub profile: Option<PathBuf>,
     /// The walker's height in metres.
