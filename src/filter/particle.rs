@@ -118,7 +118,11 @@ impl Default for PfSettings {
             kld_bin_m: 1.0,
             kld_bin_deg: 10.0,
             start_radius_m: 2.0,
-            length_sd: 0.3,
+            // Wide: with the scale held near 1 the along-track error is corrected only by
+            // this spread meeting corridor ends and turns (0.3 / 0.4 / 0.6: site1 filter
+            // 2.85 / 2.79 / 2.77 m mean over seeds 1-6, 0.5: 2.78; the simulated walks
+            // 2.39 / 2.31 / 2.21, 0.5: 2.04).
+            length_sd: 0.5,
             heading_sd_deg: 8.0,
             offset_sd_deg: 10.0,
             offset_walk_deg: 1.0,
