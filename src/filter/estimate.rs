@@ -73,6 +73,9 @@ pub(crate) fn estimate(
     let vy = (m.yy / m.w - my * my).max(0.0);
     let mode = match kind {
         EstimateKind::Mmse => None,
+        // A cloud whose spread is within the radius has one cluster: its mean (and the
+        // hash map's cost is saved on most steps).
+        EstimateKind::Cluster if vx + vy <= 0.25 * cluster_radius_m * cluster_radius_m => None,
         EstimateKind::Cluster => dominant_cluster(particles, 2.0, cluster_radius_m),
         EstimateKind::Map => dominant_cluster(particles, 1.0, 0.0),
     };
@@ -92,9 +95,12 @@ pub(crate) fn estimate(
 /// The weighted mean of the particles in the heaviest `cell` m square, then (radius >
 /// 0) of those within `radius` of it, refined twice.
 fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f64, f64)> {
-    let mut cells: std::collections::HashMap<(i64, i64), (f64, f64, f64)> =
-        std::collections::HashMap::new();
-    for p in particles.iter().filter(|p| p.w > 0.0) {
+    let mut cells: rustc_hash::FxHashMap<(i64, i64), (f64, f64, f64)> =
+        rustc_hash::FxHashMap::default();
+    // The heaviest cell from a systematic subsample of about 500 particles (the
+    // refinement below uses them all): the hash map is the estimate's only real cost.
+    let stride = (particles.len() / 500).max(1);
+    for p in particles.iter().step_by(stride).filter(|p| p.w > 0.0) {
         let e = cells
             .entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64))
             .or_default();

@@ -136,6 +136,10 @@ impl Default for PfSettings {
             resample_below: 2.0 / 3.0,
             resampling: Resampling::Systematic,
             seed: 1,
+            // The mean. `cluster` scores better on the corridors (site1 p75 3.46 against
+            // 3.56 m over seeds 1-6, the simulated walks 2.46 against 2.54), but in an open
+            // hall a wide one-mode cloud's heaviest cell is a poor estimate (3-4 m off its
+            // centre in the climb test below).
             estimate: EstimateKind::Mmse,
             cluster_radius_m: 3.0,
             smoothing: Smoothing::Off,
