@@ -93,7 +93,8 @@ pub(crate) fn estimate(
 }
 
 /// The weighted mean of the particles in the heaviest `cell` m square, then (radius >
-/// 0) of those within `radius` of it, refined twice.
+/// 0) of those within `radius` of it, refined twice; `None` (the mean) when those hold
+/// under 40 % of the weight.
 fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f64, f64)> {
     let mut cells: rustc_hash::FxHashMap<(i64, i64), (f64, f64, f64)> =
         rustc_hash::FxHashMap::default();
@@ -115,6 +116,7 @@ fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f
         .max_by(|a, b| a.1.0.total_cmp(&b.1.0).then(b.0.cmp(a.0)))?;
     let (mut cx, mut cy) = (sx / sw, sy / sw);
     let r2 = radius * radius;
+    let mut last_share = f64::INFINITY;
     for _ in 0..2 {
         if radius <= 0.0 {
             break;
@@ -132,6 +134,14 @@ fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f
         }
         cx = sx / sw;
         cy = sy / sw;
+        last_share = sw;
+    }
+    // A cluster with under 40 % of the weight is no mode but a slice of a wide cloud (an
+    // open hall): its centre is then the mean's (site1 p75 3.48 m with this test, 3.46
+    // without, 3.56 for the mean; unit test: the climb into the hall).
+    let total: f64 = particles.iter().map(|p| p.w.max(0.0)).sum();
+    if radius > 0.0 && last_share < 0.4 * total {
+        return None;
     }
     Some((cx, cy))
 }

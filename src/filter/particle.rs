@@ -70,7 +70,9 @@ pub struct PfSettings {
     pub seed: u64,
     /// The estimate: `mmse` (the weighted mean, thesis eq. 3-31) or `cluster` (the weighted
     /// mean of the dominant cluster: the particles within `cluster_radius_m` of the heaviest
-    /// 2 m cell, refined once), which does not fall between two modes.
+    /// 2 m cell, refined twice), which does not fall between two modes; it is the mean
+    /// where the cloud's spread is under half the radius or the cluster holds under 40 %
+    /// of the weight (a wide one-mode cloud).
     pub estimate: EstimateKind,
     /// `cluster` estimate: radius of the dominant cluster, m.
     pub cluster_radius_m: f64,
@@ -136,11 +138,10 @@ impl Default for PfSettings {
             resample_below: 2.0 / 3.0,
             resampling: Resampling::Systematic,
             seed: 1,
-            // The mean. `cluster` scores better on the corridors (site1 p75 3.46 against
-            // 3.56 m over seeds 1-6, the simulated walks 2.46 against 2.54), but in an open
-            // hall a wide one-mode cloud's heaviest cell is a poor estimate (3-4 m off its
-            // centre in the climb test below).
-            estimate: EstimateKind::Mmse,
+            // The dominant cluster, not the mean, which between two corridors lies in the
+            // wall: site1 2.75 / 3.48 m mean / p75 over seeds 1-6 against 2.78 / 3.56, the
+            // simulated walks 2.07 / 2.45 against 2.04 / 2.54.
+            estimate: EstimateKind::Cluster,
             cluster_radius_m: 3.0,
             smoothing: Smoothing::Off,
             smoother: Smoother::Viterbi,
