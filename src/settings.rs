@@ -306,6 +306,24 @@ pub fn check_steps(s: &DetectorSettings) -> Result<()> {
         ("steps.handling_window_s", s.handling_window_s, 0.2, 10.0),
         ("steps.handling_rate2", s.handling_rate2, 0.0, 50.0),
         ("steps.handling_rate3", s.handling_rate3, 0.0, 50.0),
+        (
+            "steps.handling_smooth_rate3",
+            s.handling_smooth_rate3,
+            0.0,
+            50.0,
+        ),
+        (
+            "steps.handling_smooth_tilt",
+            s.handling_smooth_tilt,
+            0.0,
+            1.0,
+        ),
+        (
+            "steps.handling_smooth_ratio",
+            s.handling_smooth_ratio,
+            0.0,
+            100.0,
+        ),
     ] {
         range(k, v, lo, hi)?;
     }

@@ -102,9 +102,9 @@ fn the_ipin_trials_read_and_evaluate() {
 }
 
 /// The handling phase: every logfile opens with ~35 s of figure-eight calibration waving,
-/// then standing, before the first POSI. The gyroscope's handling gate keeps about half of
-/// its peaks from counting as steps (measured: 1002 → 496 over the 25 logfiles; the
-/// walks after the first POSI lose none: 3826 steps either way).
+/// then standing, before the first POSI. The handling gate keeps most of its peaks from
+/// counting as steps (measured: 959 ungated → 148 over the 25 logfiles, 5.9 a logfile; the
+/// rate tests alone 371); the walks after the first POSI lose none: 3826 steps either way.
 #[test]
 #[ignore = "needs the data sets: ../shared/data/ipin2023"]
 fn the_calibration_waving_is_mostly_not_steps() {
@@ -114,6 +114,7 @@ fn the_calibration_waving_is_mostly_not_steps() {
     let off = pdr::steps::DetectorSettings {
         handling_rate2: 0.0,
         handling_rate3: 0.0,
+        handling_smooth_rate3: 0.0,
         ..on.clone()
     };
     let (mut before, mut walk) = ([0usize; 2], [0usize; 2]);
@@ -132,7 +133,7 @@ fn the_calibration_waving_is_mostly_not_steps() {
         before[1]
     );
     assert!(
-        (before[0] as f64) < 0.6 * before[1] as f64,
+        (before[0] as f64) < 0.25 * before[1] as f64,
         "gated {} of {} steps before the walks",
         before[0],
         before[1]

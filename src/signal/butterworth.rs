@@ -1,10 +1,11 @@
-//! Butterworth low-pass filters as cascaded second-order sections (biquads).
+//! Butterworth low-pass (and high-pass) filters as cascaded second-order sections (biquads).
 //!
 //! Design: analog Butterworth prototype, bilinear transform with the cutoff pre-warped,
 //! `K = tan(π fc / fs)`. Pole pair `k` of order `n` has `1/Q = 2 sin((2k−1)π / 2n)`; each
 //! pair becomes the biquad `b = K²(1, 2, 1)/D`, `a = (1, 2(K²−1)/D, (1 − K/Q + K²)/D)` with
 //! `D = 1 + K/Q + K²`; an odd order adds the first-order section `b = K(1, 1)/(K+1)`,
-//! `a = (1, (K−1)/(K+1))`. Filtering uses the transposed direct form II.
+//! `a = (1, (K−1)/(K+1))`. The high-pass has the same poles with `b = (1, −2, 1)/D` (and
+//! `(1, −1)/(K+1)`). Filtering uses the transposed direct form II.
 //!
 //! [`SosFilter`] is causal and streaming (for real time); [`filtfilt`] runs it forward and
 //! backward for zero phase offline, with odd padding and steady-state initial conditions
@@ -68,6 +69,24 @@ impl Butterworth {
             });
         }
         Butterworth { sections }
+    }
+
+    /// High-pass of `order` (≥ 1) with cutoff `cutoff_hz` at `fs_hz`: the low-pass's poles,
+    /// zeros at DC (the bilinear transform of `s → ωc / s`).
+    pub fn highpass(order: usize, cutoff_hz: f64, fs_hz: f64) -> Butterworth {
+        let mut d = Butterworth::lowpass(order, cutoff_hz, fs_hz);
+        let k = (PI * cutoff_hz / fs_hz).tan();
+        for s in &mut d.sections {
+            if s.b[2] == 0.0 {
+                let b0 = 1.0 / (k + 1.0);
+                s.b = [b0, -b0, 0.0];
+            } else {
+                // The low-pass's b0 is K²/D.
+                let b0 = s.b[0] / (k * k);
+                s.b = [b0, -2.0 * b0, b0];
+            }
+        }
+        d
     }
 
     /// The complex frequency response at `f_hz` as (re, im).
@@ -179,6 +198,26 @@ pub fn filtfilt(design: &Butterworth, x: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The high-pass's magnitude against scipy.signal.butter(n, 4, 'high', fs=100).
+    #[test]
+    fn highpass_matches_scipy_response() {
+        use std::f64::consts::FRAC_1_SQRT_2;
+        for (order, want) in [
+            (2, [0.06176563, FRAC_1_SQRT_2, 0.98876645, 0.99996452]),
+            (3, [0.01539266, FRAC_1_SQRT_2, 0.99827727, 0.9999997]),
+        ] {
+            let d = Butterworth::highpass(order, 4.0, 100.0);
+            for (f, w) in [1.0, 4.0, 10.0, 30.0].into_iter().zip(want) {
+                let g = d.gain_at(f, 100.0);
+                assert!((g - w).abs() < 1e-6, "order {order} at {f} Hz: {g} vs {w}");
+            }
+            // A constant passes as nothing, from the first sample once settled.
+            let mut f = d.filter();
+            f.settle(9.81);
+            assert!(f.push(9.81).abs() < 1e-9);
+        }
+    }
 
     fn test_signal() -> Vec<f64> {
         (0..40)

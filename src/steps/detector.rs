@@ -20,7 +20,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use super::handling::HandlingGate;
+use super::handling::{HandlingGate, SmoothTest};
 use super::periodic::Periodic;
 use super::salvi::Salvi;
 use crate::error::{Error, Result};
@@ -113,6 +113,16 @@ pub struct DetectorSettings {
     pub handling_rate2: f64,
     /// Handling gate: the same for the third principal axis, rad/s (0 = off).
     pub handling_rate3: f64,
+    /// Handling gate, slow smooth handling: a step does not count when the RMS rate about
+    /// the third principal axis exceeds this (rad/s), and the tilt and impact tests below
+    /// agree (0 = this test off).
+    pub handling_smooth_rate3: f64,
+    /// Handling gate, slow smooth handling: the tilt stability |Σa| / Σ|a| over the window
+    /// is below this (gravity turned in the phone's frame; walking keeps it near 1).
+    pub handling_smooth_tilt: f64,
+    /// Handling gate, slow smooth handling: the RMS of |a| in 4–12 Hz over its sd below 3 Hz
+    /// is below this (no heel-strike impacts).
+    pub handling_smooth_ratio: f64,
 }
 
 impl Default for DetectorSettings {
@@ -130,6 +140,14 @@ impl Default for DetectorSettings {
             // IPIN calibration waving (2.9 and 1.9 rad/s): half its false steps go.
             handling_rate2: 2.6,
             handling_rate3: 1.5,
+            // The slow opening of the IPIN calibration waving (rocking the phone at a walking
+            // rhythm, 0.6-0.9 rad/s about the third axis) passes the rate tests; what gives
+            // it away is that gravity turns in the phone's frame and the motion has no
+            // impacts. Real walks that turn the phone as much (a swinging arm, a pocket) have
+            // heel strikes or a steady tilt: see the module docs of `handling`.
+            handling_smooth_rate3: 0.5,
+            handling_smooth_tilt: 0.9,
+            handling_smooth_ratio: 0.5,
             ..Self::thesis()
         }
     }
@@ -168,6 +186,9 @@ impl DetectorSettings {
             handling_window_s: 2.0,
             handling_rate2: 0.0,
             handling_rate3: 0.0,
+            handling_smooth_rate3: 0.0,
+            handling_smooth_tilt: 0.9,
+            handling_smooth_ratio: 0.5,
         }
     }
 
@@ -342,6 +363,14 @@ impl StepDetector {
                 settings.handling_window_s,
                 settings.handling_rate2,
                 settings.handling_rate3,
+            )
+            .with_smooth(
+                SmoothTest {
+                    rate3: settings.handling_smooth_rate3,
+                    tilt: settings.handling_smooth_tilt,
+                    ratio: settings.handling_smooth_ratio,
+                },
+                settings.rate_hz,
             ),
             handled: 0,
             trace: None,
@@ -381,9 +410,11 @@ impl StepDetector {
     /// Feeds one accelerometer sample (m/s², with gravity); appends confirmed steps to `out`.
     pub fn push(&mut self, t: f64, acc: [f64; 3], out: &mut Vec<Step>) {
         let m = (acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]).sqrt();
+        self.gate.push_accel(t, acc);
         let mut rs = std::mem::take(&mut self.resampled);
         self.resampler.push(t, [m], &mut rs);
         for &(tr, [v]) in &rs {
+            self.gate.push_magnitude(tr, v);
             self.uniform(tr, v, out);
         }
         rs.clear();
@@ -395,6 +426,7 @@ impl StepDetector {
         let mut rs = Vec::new();
         self.resampler.finish(&mut rs);
         for (tr, [v]) in rs {
+            self.gate.push_magnitude(tr, v);
             self.uniform(tr, v, out);
         }
         let mut peaks = std::mem::take(&mut self.peaks);

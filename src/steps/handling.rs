@@ -15,7 +15,21 @@
 //! third axis, and half the waving stays below 1.5. A step counts unless one of the two
 //! exceeds its threshold; the defaults are set where real walks lose almost nothing.
 //!
-//! Streaming with bounded memory: the rates are summed in blocks of [`BLOCK_S`] on a fixed
+//! The opening seconds of a calibration wave are slower: the phone is rocked at a walking
+//! rhythm, 0.6–0.9 rad/s about the third axis, below the rate tests and inside what pocket
+//! walks reach. Two things a walk has and the rocking lacks (the [`SmoothTest`]): a steady
+//! tilt, and heel strikes. The tilt stability `|Σa| / Σ|a|` over the window is 1 when
+//! gravity keeps its direction in the phone's frame (median 0.99 in the hand, 0.94–0.96 in
+//! a pocket) and falls as the phone turns over (0.67 median in the waving); the impact ratio,
+//! the RMS of |a| in 4–12 Hz over its sd below 3 Hz, is what heel strikes put into the
+//! magnitude (median 0.99 in the sp-sw-har pockets, 0.46 in the IPIN hands, 0.36 in the
+//! waving). A step is refused when all three say handling: a third-axis rate above 0.5
+//! rad/s, a tilt below 0.9 and a ratio below 0.5. A swinging arm, smooth and turning, keeps
+//! its tilt. On the 25 IPIN logfiles this takes the steps before the walks from 371 to 148
+//! (959 ungated) with the walks' 3826 kept; the six Inria walks lose 6 of 837 (4 in their
+//! seconds), the sp-sw-har walks 2 more of 1518 (the last two of one recording).
+//!
+//! Streaming with bounded memory: the rates, accelerations and band powers are summed in blocks of [`BLOCK_S`] on a fixed
 //! grid, the last [`KEEP_S`] kept; the window before a step is the whole blocks inside it,
 //! so the answer does not depend on how far the gyroscope has run ahead of the step.
 
@@ -23,29 +37,64 @@ use std::collections::VecDeque;
 
 use nalgebra::Matrix3;
 
+use crate::signal::{Butterworth, SosFilter};
+
 /// The blocks' length, s.
 pub const BLOCK_S: f64 = 0.1;
 /// How much of the past is kept, s: more than the detector's delay (its hold) plus the
 /// window.
 pub const KEEP_S: f64 = 20.0;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Block {
     /// The block's index on the grid (start = index · BLOCK_S).
     k: i64,
-    /// Σ ωωᵀ (xx, yy, zz, xy, xz, yz) and the sample count.
+    /// Σ ωωᵀ (xx, yy, zz, xy, xz, yz) and the gyroscope's sample count.
     s: [f64; 6],
     n: usize,
+    /// Σ a, Σ |a| and the accelerometer's sample count.
+    a: [f64; 4],
+    na: usize,
+    /// Σ and Σ² of the magnitude's impact band and of its gait band, and their count.
+    band: [f64; 4],
+    nb: usize,
+}
+
+/// The window's sums (see [`HandlingGate::window`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    s: [f64; 6],
+    n: usize,
+    a: [f64; 4],
+    na: usize,
+    band: [f64; 4],
+    nb: usize,
+}
+
+/// The smooth-handling test: a step does not count when, over the window, the RMS rate
+/// about the third principal axis exceeds `rate3` (rad/s), the tilt stability `|Σa| / Σ|a|`
+/// is below `tilt` and the impact ratio (RMS of |a| in 4–12 Hz over RMS in the gait band,
+/// below 3 Hz) is below `ratio`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothTest {
+    pub rate3: f64,
+    pub tilt: f64,
+    pub ratio: f64,
 }
 
 /// The gate (see the module docs). `window_s` the window before a step; `rate2`, `rate3`
 /// the thresholds on the RMS rates about the second and third principal axes, rad/s (0 =
-/// that test off).
+/// that test off); `smooth` the test for slow, smooth handling.
 #[derive(Clone, Debug)]
 pub struct HandlingGate {
     window_s: f64,
     rate2: f64,
     rate3: f64,
+    smooth: Option<SmoothTest>,
+    /// |a| on the detector's uniform grid through 12 Hz low-pass, 4 Hz high-pass (the
+    /// impacts), and through the 3 Hz low-pass (the gait band).
+    impact: Option<(SosFilter, SosFilter, SosFilter)>,
+    settled: bool,
     blocks: VecDeque<Block>,
 }
 
@@ -55,13 +104,63 @@ impl HandlingGate {
             window_s,
             rate2,
             rate3,
+            smooth: None,
+            impact: None,
+            settled: false,
             blocks: VecDeque::new(),
         }
     }
 
+    /// Adds the smooth-handling test, with |a| pushed at `rate_hz` ([`Self::push_magnitude`]).
+    pub fn with_smooth(mut self, test: SmoothTest, rate_hz: f64) -> Self {
+        if test.rate3 > 0.0 {
+            // Below Nyquist at any grid the detector allows.
+            let hi = 12f64.min(0.4 * rate_hz);
+            let lo = 4f64.min(0.5 * hi);
+            self.impact = Some((
+                Butterworth::lowpass(4, hi, rate_hz).filter(),
+                Butterworth::highpass(2, lo, rate_hz).filter(),
+                Butterworth::lowpass(4, 3f64.min(0.3 * rate_hz), rate_hz).filter(),
+            ));
+            self.smooth = Some(test);
+        }
+        self
+    }
+
     /// Whether the gate can ever close (a threshold is set).
     pub fn enabled(&self) -> bool {
-        self.rate2 > 0.0 || self.rate3 > 0.0
+        self.rate2 > 0.0 || self.rate3 > 0.0 || self.smooth.is_some()
+    }
+
+    /// The block of grid index `k`, made if missing (the streams arrive nearly in time
+    /// order, so it is at or near the back); old blocks are dropped, and a sample older
+    /// than what is kept (a stream that lags the others across a gap) is `None`.
+    fn block(&mut self, k: i64) -> Option<&mut Block> {
+        let keep = (KEEP_S / BLOCK_S).ceil() as i64;
+        if self.blocks.back().is_some_and(|b| k < b.k - keep) {
+            return None;
+        }
+        let mut i = self.blocks.len();
+        while i > 0 && self.blocks[i - 1].k > k {
+            i -= 1;
+        }
+        if i == 0 || self.blocks[i - 1].k != k {
+            self.blocks.insert(
+                i,
+                Block {
+                    k,
+                    ..Block::default()
+                },
+            );
+            i += 1;
+            // The new block is within `keep` of the newest, so it stays.
+            let newest = self.blocks.back().map_or(k, |b| b.k);
+            while self.blocks.front().is_some_and(|b| b.k < newest - keep) {
+                self.blocks.pop_front();
+                i -= 1;
+            }
+        }
+        self.blocks.get_mut(i - 1)
     }
 
     /// One gyroscope sample, rad/s, in time order.
@@ -69,7 +168,6 @@ impl HandlingGate {
         if !self.enabled() || !t.is_finite() || w.iter().any(|v| !v.is_finite()) {
             return;
         }
-        let k = (t / BLOCK_S).floor() as i64;
         let sq = [
             w[0] * w[0],
             w[1] * w[1],
@@ -78,48 +176,93 @@ impl HandlingGate {
             w[0] * w[2],
             w[1] * w[2],
         ];
-        match self.blocks.back_mut() {
-            Some(b) if b.k == k => {
-                for (a, v) in b.s.iter_mut().zip(sq) {
-                    *a += v;
-                }
-                b.n += 1;
-            }
-            _ => self.blocks.push_back(Block { k, s: sq, n: 1 }),
+        let Some(b) = self.block((t / BLOCK_S).floor() as i64) else {
+            return;
+        };
+        for (a, v) in b.s.iter_mut().zip(sq) {
+            *a += v;
         }
-        let keep = (KEEP_S / BLOCK_S).ceil() as i64;
-        while self.blocks.front().is_some_and(|b| b.k < k - keep) {
-            self.blocks.pop_front();
-        }
+        b.n += 1;
     }
 
-    /// The RMS rotation rates about the three principal axes over the whole blocks within
-    /// `window_s` before `t`, largest first; `None` without samples there.
-    pub fn rates(&self, t: f64) -> Option<[f64; 3]> {
+    /// One accelerometer sample, m/s² with gravity, in time order (for the tilt).
+    pub fn push_accel(&mut self, t: f64, a: [f64; 3]) {
+        if self.smooth.is_none() || !t.is_finite() || a.iter().any(|v| !v.is_finite()) {
+            return;
+        }
+        let m = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let Some(b) = self.block((t / BLOCK_S).floor() as i64) else {
+            return;
+        };
+        for (s, v) in b.a.iter_mut().zip([a[0], a[1], a[2], m]) {
+            *s += v;
+        }
+        b.na += 1;
+    }
+
+    /// |a| on the detector's uniform grid, in time order (for the impact ratio).
+    pub fn push_magnitude(&mut self, t: f64, m: f64) {
+        let Some((lp, hp, gait)) = self.impact.as_mut() else {
+            return;
+        };
+        if !t.is_finite() || !m.is_finite() {
+            return;
+        }
+        if !self.settled {
+            lp.settle(m);
+            hp.settle(m);
+            gait.settle(m);
+            self.settled = true;
+        }
+        let h = hp.push(lp.push(m));
+        let g = gait.push(m);
+        let Some(b) = self.block((t / BLOCK_S).floor() as i64) else {
+            return;
+        };
+        for (s, v) in b.band.iter_mut().zip([h, h * h, g, g * g]) {
+            *s += v;
+        }
+        b.nb += 1;
+    }
+
+    /// The sums over the whole blocks within `window_s` before `t`.
+    fn window(&self, t: f64) -> Sums {
         // Blocks [k·B, (k+1)·B) with k·B ≥ t − window and (k+1)·B ≤ t.
         let last = (t / BLOCK_S).floor() as i64 - 1;
         let first = ((t - self.window_s) / BLOCK_S).ceil() as i64;
-        let (mut s, mut n) = ([0.0; 6], 0usize);
+        let mut w = Sums::default();
         for b in self.blocks.iter().rev() {
             if b.k < first {
                 break;
             }
             if b.k <= last {
-                for (a, v) in s.iter_mut().zip(b.s) {
+                for (a, v) in w.s.iter_mut().zip(b.s) {
                     *a += v;
                 }
-                n += b.n;
+                for (a, v) in w.a.iter_mut().zip(b.a) {
+                    *a += v;
+                }
+                for (a, v) in w.band.iter_mut().zip(b.band) {
+                    *a += v;
+                }
+                w.n += b.n;
+                w.na += b.na;
+                w.nb += b.nb;
             }
         }
-        if n == 0 {
+        w
+    }
+
+    fn rates_of(w: &Sums) -> Option<[f64; 3]> {
+        if w.n == 0 {
             return None;
         }
-        let m = 1.0 / n as f64;
+        let s = w.s;
         let c = Matrix3::new(
             s[0], s[3], s[4], //
             s[3], s[1], s[5], //
             s[4], s[5], s[2],
-        ) * m;
+        ) / w.n as f64;
         let mut e: Vec<f64> = c
             .symmetric_eigenvalues()
             .iter()
@@ -129,14 +272,57 @@ impl HandlingGate {
         Some([e[0], e[1], e[2]])
     }
 
+    /// The RMS rotation rates about the three principal axes over the whole blocks within
+    /// `window_s` before `t`, largest first; `None` without samples there.
+    pub fn rates(&self, t: f64) -> Option<[f64; 3]> {
+        Self::rates_of(&self.window(t))
+    }
+
+    /// The tilt stability `|Σa| / Σ|a|` over the window before `t` (1: the phone's tilt
+    /// did not change; lower the more gravity turned in the phone's frame).
+    pub fn tilt(&self, t: f64) -> Option<f64> {
+        let w = self.window(t);
+        (w.na > 0 && w.a[3] > 0.0)
+            .then(|| w.a[..3].iter().map(|v| v * v).sum::<f64>().sqrt() / w.a[3])
+    }
+
+    /// The impact ratio over the window before `t`: the RMS of |a| in the 4–12 Hz band
+    /// (heel strikes) over its standard deviation below 3 Hz (the gait's sway).
+    pub fn impact_ratio(&self, t: f64) -> Option<f64> {
+        Self::ratio_of(&self.window(t))
+    }
+
+    fn ratio_of(w: &Sums) -> Option<f64> {
+        if w.nb < 2 {
+            return None;
+        }
+        let n = w.nb as f64;
+        let sd = |s: f64, s2: f64| (s2 / n - (s / n).powi(2)).max(0.0).sqrt();
+        let gait = sd(w.band[2], w.band[3]);
+        (gait > 0.0).then(|| sd(w.band[0], w.band[1]) / gait)
+    }
+
     /// Whether the phone was being handled (not walked with) in the window before `t`.
     pub fn handling(&self, t: f64) -> bool {
         if !self.enabled() {
             return false;
         }
-        self.rates(t).is_some_and(|[_, r2, r3]| {
-            (self.rate2 > 0.0 && r2 > self.rate2) || (self.rate3 > 0.0 && r3 > self.rate3)
-        })
+        let w = self.window(t);
+        let Some([_, r2, r3]) = Self::rates_of(&w) else {
+            return false;
+        };
+        if (self.rate2 > 0.0 && r2 > self.rate2) || (self.rate3 > 0.0 && r3 > self.rate3) {
+            return true;
+        }
+        let Some(sm) = self.smooth else {
+            return false;
+        };
+        let tilt = (w.na > 0 && w.a[3] > 0.0)
+            .then(|| w.a[..3].iter().map(|v| v * v).sum::<f64>().sqrt() / w.a[3]);
+        match (tilt, Self::ratio_of(&w)) {
+            (Some(tilt), Some(ratio)) => r3 > sm.rate3 && tilt < sm.tilt && ratio < sm.ratio,
+            _ => false,
+        }
     }
 }
 
@@ -174,6 +360,62 @@ mod tests {
         // Only the window before t counts; no samples there, no verdict.
         assert!(g.rates(-5.0).is_none());
         assert!(!HandlingGate::new(2.0, 0.0, 0.0).handling(10.0));
+    }
+
+    /// Slow rocking at a walking rhythm (the opening of a calibration wave): rates below the
+    /// rate tests, but gravity turns in the phone's frame and |a| has no impacts. The same
+    /// rotation with heel strikes in |a| (a phone in a pocket) is walking, and so is the
+    /// rocking with a steady tilt.
+    #[test]
+    fn smooth_rocking_is_handling_and_walking_with_impacts_is_not() {
+        let tau = std::f64::consts::TAU;
+        let test = SmoothTest {
+            rate3: 0.5,
+            tilt: 0.9,
+            ratio: 0.5,
+        };
+        let run = |tilt_amp: f64, impacts: f64| {
+            let mut g = HandlingGate::new(2.0, 2.6, 1.5).with_smooth(test, 100.0);
+            for i in 0..1000 {
+                let t = i as f64 * 0.01;
+                let w = [
+                    2.5 * (tau * 0.8 * t).sin(),
+                    1.5 * (tau * 1.1 * t).sin(),
+                    0.9 * (tau * 0.5 * t).sin(),
+                ];
+                let th = tilt_amp * (tau * 0.8 * t).sin();
+                // A heel strike every 0.55 s: a 20 ms pulse.
+                let ph = (t % 0.55) - 0.1;
+                let m = 9.81 * (1.0 + 0.3 * (tau * 1.6 * t).sin())
+                    + impacts * (-(ph * ph) / (2.0 * 0.02 * 0.02)).exp();
+                g.push(t, w);
+                g.push_accel(t, [0.0, m * th.sin(), m * th.cos()]);
+                g.push_magnitude(t, m);
+            }
+            let r = g.rates(10.0).unwrap();
+            assert!(r[1] < 2.6 && r[2] < 1.5 && r[2] > 0.5, "{r:?}");
+            (
+                g.handling(10.0),
+                g.tilt(10.0).unwrap(),
+                g.impact_ratio(10.0).unwrap(),
+            )
+        };
+        let (rocking, tilt, ratio) = run(0.8, 0.0);
+        assert!(rocking, "tilt {tilt}, ratio {ratio}");
+        assert!((tilt - 0.846).abs() < 0.03, "{tilt}");
+        // The 2nd-order high-pass passes (1.6 / 4)² of the 1.6 Hz sway.
+        assert!(ratio < 0.25, "{ratio}");
+        let (pocket, _, ratio) = run(0.8, 15.0);
+        assert!(!pocket, "ratio {ratio}");
+        assert!(ratio > 0.5, "{ratio}");
+        let (steady, tilt, _) = run(0.2, 0.0);
+        assert!(!steady, "tilt {tilt}");
+        // Off without the test, and without accelerometer samples no verdict of its own.
+        let mut g = HandlingGate::new(2.0, 2.6, 1.5);
+        for i in 0..300 {
+            g.push(i as f64 * 0.01, [2.5, 0.9, 0.7]);
+        }
+        assert!(!g.handling(3.0) && g.tilt(3.0).is_none());
     }
 
     /// The answer at t is the same whether the gyroscope stopped at t or ran on (the
