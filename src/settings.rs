@@ -318,6 +318,19 @@ pub fn check_steps(s: &DetectorSettings) -> Result<()> {
             0.0,
             1.0,
         ),
+        ("steps.handling_hold_s", s.handling_hold_s, 0.0, 60.0),
+        (
+            "steps.handling_hold_rate3",
+            s.handling_hold_rate3,
+            0.0,
+            50.0,
+        ),
+        (
+            "steps.handling_smooth_hold_s",
+            s.handling_smooth_hold_s,
+            0.0,
+            60.0,
+        ),
         (
             "steps.handling_smooth_ratio",
             s.handling_smooth_ratio,

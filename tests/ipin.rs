@@ -103,8 +103,9 @@ fn the_ipin_trials_read_and_evaluate() {
 
 /// The handling phase: every logfile opens with ~35 s of figure-eight calibration waving,
 /// then standing, before the first POSI. The handling gate keeps most of its peaks from
-/// counting as steps (measured: 959 ungated → 148 over the 25 logfiles, 5.9 a logfile; the
-/// rate tests alone 371); the walks after the first POSI lose none: 3826 steps either way.
+/// counting as steps (measured: 959 ungated → 75 over the 25 logfiles, 3 a logfile; the
+/// rate tests alone 371, with the smooth test 148, with the holds 75); the walks after the
+/// first POSI lose none: 3826 steps either way.
 #[test]
 #[ignore = "needs the data sets: ../shared/data/ipin2023"]
 fn the_calibration_waving_is_mostly_not_steps() {
@@ -115,6 +116,8 @@ fn the_calibration_waving_is_mostly_not_steps() {
         handling_rate2: 0.0,
         handling_rate3: 0.0,
         handling_smooth_rate3: 0.0,
+        handling_hold_s: 0.0,
+        handling_smooth_hold_s: 0.0,
         ..on.clone()
     };
     let (mut before, mut walk) = ([0usize; 2], [0usize; 2]);
@@ -133,7 +136,7 @@ fn the_calibration_waving_is_mostly_not_steps() {
         before[1]
     );
     assert!(
-        (before[0] as f64) < 0.25 * before[1] as f64,
+        before[0] <= 4 * paths.len() && (before[0] as f64) < 0.12 * before[1] as f64,
         "gated {} of {} steps before the walks",
         before[0],
         before[1]

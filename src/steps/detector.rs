@@ -123,6 +123,14 @@ pub struct DetectorSettings {
     /// Handling gate, slow smooth handling: the RMS of |a| in 4–12 Hz over its sd below 3 Hz
     /// is below this (no heel-strike impacts).
     pub handling_smooth_ratio: f64,
+    /// Handling gate: after the rate tests refuse a step, the steps within this many
+    /// seconds are refused too (the same episode), s.
+    pub handling_hold_s: f64,
+    /// Handling gate: the same after the smooth-handling test, s.
+    pub handling_smooth_hold_s: f64,
+    /// Handling gate: a hold ends early once the RMS rate about the third principal axis
+    /// falls to this, rad/s (the phone has stopped turning over: a walk began).
+    pub handling_hold_rate3: f64,
 }
 
 impl Default for DetectorSettings {
@@ -148,6 +156,11 @@ impl Default for DetectorSettings {
             handling_smooth_rate3: 0.5,
             handling_smooth_tilt: 0.9,
             handling_smooth_ratio: 0.5,
+            // IPIN: 148 -> 75 false steps before the walks; the Inria walks lose 6 more of
+            // 837 steps, the sp-sw-har pocket walks 10 more of 1521 (fast turns).
+            handling_hold_s: 6.0,
+            handling_smooth_hold_s: 2.0,
+            handling_hold_rate3: 0.3,
             ..Self::thesis()
         }
     }
@@ -189,6 +202,9 @@ impl DetectorSettings {
             handling_smooth_rate3: 0.0,
             handling_smooth_tilt: 0.9,
             handling_smooth_ratio: 0.5,
+            handling_hold_s: 0.0,
+            handling_smooth_hold_s: 0.0,
+            handling_hold_rate3: 0.3,
         }
     }
 
@@ -328,6 +344,7 @@ pub struct StepDetector {
     segment: VecDeque<(f64, f64)>,
     gate: HandlingGate,
     handled: usize,
+    last_handled: f64,
     trace: Option<Trace>,
 }
 
@@ -373,6 +390,7 @@ impl StepDetector {
                 settings.rate_hz,
             ),
             handled: 0,
+            last_handled: f64::NEG_INFINITY,
             trace: None,
             s: settings,
         })
@@ -491,7 +509,26 @@ impl StepDetector {
         while self.segment.front().is_some_and(|f| f.0 <= t) {
             self.segment.pop_front();
         }
-        if self.gate.handling(t - self.shift_s) {
+        let t_gate = t - self.shift_s;
+        let handled = self.gate.handling(t_gate);
+        if handled {
+            // A handling episode lasts seconds: the steps right after a refused one are
+            // part of it (the rate tests are surer than the smooth one, so hold longer).
+            let hold = if self.gate.strong(t_gate) {
+                self.s.handling_hold_s
+            } else {
+                self.s.handling_smooth_hold_s
+            };
+            self.last_handled = self.last_handled.max(t + hold);
+        }
+        // The hold lasts while the phone still turns about a third axis (a walk in the hand
+        // stays below that, one in a pocket mostly).
+        let held = t < self.last_handled
+            && self
+                .gate
+                .rates(t_gate)
+                .is_some_and(|r| r[2] > self.s.handling_hold_rate3);
+        if handled || held {
             // Not a step: the next one's interval runs from the last real step (after a
             // long handling, a pause: no frequency).
             self.handled += 1;
@@ -672,8 +709,9 @@ mod tests {
 
     /// 20 s of waving (the same impact rhythm as walking, the phone turned about changing
     /// axes at 3–4 rad/s), then 20 s of walking with a leg's swing about one axis: the gate
-    /// drops the waving's peaks, keeps the walk, and the walk's first step has no
-    /// frequency (the waving is not a step before it).
+    /// drops the waving's peaks, keeps the walk (all of it once the window has left the
+    /// waving, 2 s in), and the walk's first step has no frequency (the waving is not a
+    /// step before it).
     #[test]
     fn the_handling_gate_drops_waving_and_keeps_the_walk() {
         let truth = steady(1.0, 41.0, 1.8);
@@ -702,9 +740,17 @@ mod tests {
             "without the gyroscope the waving's peaks are steps"
         );
         assert!(
-            (walking.len() as i64 - truth_walk as i64).abs() <= 2,
+            (walking.len() as i64 - truth_walk as i64).abs() <= 5,
             "{} of {truth_walk} walking steps",
             walking.len()
+        );
+        // The hold after the waving ends once its window has left the waving (2 s): from
+        // then on every step counts.
+        let late = walking.iter().filter(|s| s.t >= 23.0).count();
+        let truth_late = truth.iter().filter(|&&t| t >= 23.0).count();
+        assert!(
+            (late as i64 - truth_late as i64).abs() <= 1,
+            "{late} of {truth_late} steps 2 s into the walk"
         );
         assert!(walking[0].frequency_hz.is_none() || waving > 0);
         let off = DetectorSettings {

@@ -29,6 +29,14 @@
 //! (959 ungated) with the walks' 3826 kept; the six Inria walks lose 6 of 837 (4 in their
 //! seconds), the sp-sw-har walks 2 more of 1518 (the last two of one recording).
 //!
+//! A handling episode lasts seconds, and between its refused steps some slip through. So the
+//! detector (not this gate) holds: after the rate tests refuse a step, the steps of the next
+//! 6 s are refused too, 2 s after the smooth test, and the hold ends early once the RMS rate
+//! about the third axis over the window falls to 0.3 rad/s (a walk in the hand stays below
+//! that; one that starts right after the handling loses its first 2 s, the window's
+//! length). IPIN: 148 → 75 false steps; the walks' 3826 kept; Inria 6 more lost, sp-sw-har
+//! 10 more (its fast pocket turns, where the rate tests fire).
+//!
 //! Streaming with bounded memory: the rates, accelerations and band powers are summed in blocks of [`BLOCK_S`] on a fixed
 //! grid, the last [`KEEP_S`] kept; the window before a step is the whole blocks inside it,
 //! so the answer does not depend on how far the gyroscope has run ahead of the step.
@@ -302,16 +310,28 @@ impl HandlingGate {
         (gait > 0.0).then(|| sd(w.band[0], w.band[1]) / gait)
     }
 
+    /// Whether the rate tests alone refuse at `t` (surer than the smooth test: they never
+    /// fire on the walks measured but in the fastest pocket turns).
+    pub fn strong(&self, t: f64) -> bool {
+        self.enabled() && self.rate_test(&self.window(t))
+    }
+
+    fn rate_test(&self, w: &Sums) -> bool {
+        Self::rates_of(w).is_some_and(|[_, r2, r3]| {
+            (self.rate2 > 0.0 && r2 > self.rate2) || (self.rate3 > 0.0 && r3 > self.rate3)
+        })
+    }
+
     /// Whether the phone was being handled (not walked with) in the window before `t`.
     pub fn handling(&self, t: f64) -> bool {
         if !self.enabled() {
             return false;
         }
         let w = self.window(t);
-        let Some([_, r2, r3]) = Self::rates_of(&w) else {
+        let Some([_, _, r3]) = Self::rates_of(&w) else {
             return false;
         };
-        if (self.rate2 > 0.0 && r2 > self.rate2) || (self.rate3 > 0.0 && r3 > self.rate3) {
+        if self.rate_test(&w) {
             return true;
         }
         let Some(sm) = self.smooth else {
