@@ -35,7 +35,9 @@ def test_the_gyroscope_gates_waving():
     gated = pdr.detect_steps(t, acc, gyro_t=t, gyro=gyro)
     assert (alone.t < 20).sum() > 30
     assert (gated.t < 20).sum() <= 3, gated.t
-    assert abs((gated.t >= 20).sum() - (alone.t >= 20).sum()) <= 1
+    # The walk keeps every step once the gate's 2 s window has left the waving.
+    assert abs((gated.t >= 22).sum() - (alone.t >= 22).sum()) <= 1
+    assert (gated.t >= 20).sum() >= (alone.t >= 20).sum() - 5
     d = pdr.StepDetector()
     got = []
     for ti, a, g in zip(t, acc, gyro):
