@@ -68,15 +68,22 @@ struct Block {
     nb: usize,
 }
 
-/// The window's sums (see [`HandlingGate::window`]).
-#[derive(Clone, Copy, Debug, Default)]
-struct Sums {
-    s: [f64; 6],
-    n: usize,
-    a: [f64; 4],
-    na: usize,
-    band: [f64; 4],
-    nb: usize,
+impl Block {
+    /// Adds another block's sums (a window's sums are a block's, `k` unused).
+    fn add(&mut self, o: &Block) {
+        for (a, v) in self.s.iter_mut().zip(o.s) {
+            *a += v;
+        }
+        for (a, v) in self.a.iter_mut().zip(o.a) {
+            *a += v;
+        }
+        for (a, v) in self.band.iter_mut().zip(o.band) {
+            *a += v;
+        }
+        self.n += o.n;
+        self.na += o.na;
+        self.nb += o.nb;
+    }
 }
 
 /// The smooth-handling test: a step does not count when, over the window, the RMS rate
@@ -234,34 +241,23 @@ impl HandlingGate {
     }
 
     /// The sums over the whole blocks within `window_s` before `t`.
-    fn window(&self, t: f64) -> Sums {
+    fn window(&self, t: f64) -> Block {
         // Blocks [k·B, (k+1)·B) with k·B ≥ t − window and (k+1)·B ≤ t.
         let last = (t / BLOCK_S).floor() as i64 - 1;
         let first = ((t - self.window_s) / BLOCK_S).ceil() as i64;
-        let mut w = Sums::default();
+        let mut w = Block::default();
         for b in self.blocks.iter().rev() {
             if b.k < first {
                 break;
             }
             if b.k <= last {
-                for (a, v) in w.s.iter_mut().zip(b.s) {
-                    *a += v;
-                }
-                for (a, v) in w.a.iter_mut().zip(b.a) {
-                    *a += v;
-                }
-                for (a, v) in w.band.iter_mut().zip(b.band) {
-                    *a += v;
-                }
-                w.n += b.n;
-                w.na += b.na;
-                w.nb += b.nb;
+                w.add(b);
             }
         }
         w
     }
 
-    fn rates_of(w: &Sums) -> Option<[f64; 3]> {
+    fn rates_of(w: &Block) -> Option<[f64; 3]> {
         if w.n == 0 {
             return None;
         }
@@ -289,7 +285,10 @@ impl HandlingGate {
     /// The tilt stability `|Σa| / Σ|a|` over the window before `t` (1: the phone's tilt
     /// did not change; lower the more gravity turned in the phone's frame).
     pub fn tilt(&self, t: f64) -> Option<f64> {
-        let w = self.window(t);
+        Self::tilt_of(&self.window(t))
+    }
+
+    fn tilt_of(w: &Block) -> Option<f64> {
         (w.na > 0 && w.a[3] > 0.0)
             .then(|| w.a[..3].iter().map(|v| v * v).sum::<f64>().sqrt() / w.a[3])
     }
@@ -300,7 +299,7 @@ impl HandlingGate {
         Self::ratio_of(&self.window(t))
     }
 
-    fn ratio_of(w: &Sums) -> Option<f64> {
+    fn ratio_of(w: &Block) -> Option<f64> {
         if w.nb < 2 {
             return None;
         }
@@ -316,7 +315,7 @@ impl HandlingGate {
         self.enabled() && self.rate_test(&self.window(t))
     }
 
-    fn rate_test(&self, w: &Sums) -> bool {
+    fn rate_test(&self, w: &Block) -> bool {
         Self::rates_of(w).is_some_and(|[_, r2, r3]| {
             (self.rate2 > 0.0 && r2 > self.rate2) || (self.rate3 > 0.0 && r3 > self.rate3)
         })
@@ -337,9 +336,7 @@ impl HandlingGate {
         let Some(sm) = self.smooth else {
             return false;
         };
-        let tilt = (w.na > 0 && w.a[3] > 0.0)
-            .then(|| w.a[..3].iter().map(|v| v * v).sum::<f64>().sqrt() / w.a[3]);
-        match (tilt, Self::ratio_of(&w)) {
+        match (Self::tilt_of(&w), Self::ratio_of(&w)) {
             (Some(tilt), Some(ratio)) => r3 > sm.rate3 && tilt < sm.tilt && ratio < sm.ratio,
             _ => false,
         }
