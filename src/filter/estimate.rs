@@ -76,8 +76,8 @@ pub(crate) fn estimate(
         // A cloud whose spread is within the radius has one cluster: its mean (and the
         // hash map's cost is saved on most steps).
         EstimateKind::Cluster if vx + vy <= 0.25 * cluster_radius_m * cluster_radius_m => None,
-        EstimateKind::Cluster => dominant_cluster(particles, 2.0, cluster_radius_m),
-        EstimateKind::Map => dominant_cluster(particles, 1.0, 0.0),
+        EstimateKind::Cluster => dominant_cluster(particles, 2.0, cluster_radius_m, m.w),
+        EstimateKind::Map => dominant_cluster(particles, 1.0, 0.0, m.w),
     };
     if let Some((cx, cy)) = mode {
         x = cx;
@@ -94,8 +94,13 @@ pub(crate) fn estimate(
 
 /// The weighted mean of the particles in the heaviest `cell` m square, then (radius >
 /// 0) of those within `radius` of it, refined twice; `None` (the mean) when those hold
-/// under 40 % of the weight.
-fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f64, f64)> {
+/// under 40 % of the `total` weight (the particles' Σ max(w, 0)).
+fn dominant_cluster(
+    particles: &[Particle],
+    cell: f64,
+    radius: f64,
+    total: f64,
+) -> Option<(f64, f64)> {
     let mut cells: rustc_hash::FxHashMap<(i64, i64), (f64, f64, f64)> =
         rustc_hash::FxHashMap::default();
     // The heaviest cell from a systematic subsample of about 500 particles (the
@@ -117,12 +122,15 @@ fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f
     let (mut cx, mut cy) = (sx / sw, sy / sw);
     let r2 = radius * radius;
     let mut last_share = f64::INFINITY;
-    for _ in 0..2 {
+    for pass in 0..2 {
         if radius <= 0.0 {
             break;
         }
+        // The first refinement moves the centre from the cell's to the cluster's: the
+        // subsample places it as well; the last, which gives the estimate, takes all.
+        let every = if pass == 0 { stride } else { 1 };
         let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
-        for p in particles {
+        for p in particles.iter().step_by(every) {
             if p.w > 0.0 && (p.x - cx).powi(2) + (p.y - cy).powi(2) <= r2 {
                 sx += p.w * p.x;
                 sy += p.w * p.y;
@@ -139,7 +147,6 @@ fn dominant_cluster(particles: &[Particle], cell: f64, radius: f64) -> Option<(f
     // A cluster with under 40 % of the weight is no mode but a slice of a wide cloud (an
     // open hall): its centre is then the mean's (site1 p75 3.48 m with this test, 3.46
     // without, 3.56 for the mean; unit test: the climb into the hall).
-    let total: f64 = particles.iter().map(|p| p.w.max(0.0)).sum();
     if radius > 0.0 && last_share < 0.4 * total {
         return None;
     }
@@ -172,7 +179,7 @@ mod tests {
             .map(|&(x, y)| particle(x, y))
             .collect();
         for _ in 0..50 {
-            assert_eq!(dominant_cluster(&ps, 1.0, 0.0), Some((0.5, 0.5)));
+            assert_eq!(dominant_cluster(&ps, 1.0, 0.0, 1.0), Some((0.5, 0.5)));
         }
         let m = moments(&ps, 0.0, 0.0);
         let e = estimate(&ps, EstimateKind::Mmse, 3.0, &m, (0.0, 0.0), 4.0);
