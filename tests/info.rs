@@ -227,14 +227,18 @@ fn demo_runs_on_the_bundled_sample() {
             .filter_map(|x| x.parse().ok())
             .collect()
     };
-    // A typical site1 walk (F2): measured filter mean 2.40 m, SHS 6.16 m.
+    // A typical site1 walk (F2): measured filter mean 2.38 m, SHS 6.16 m.
     let (pf, shs) = (line("particle filter"), line("step-and-heading"));
     assert!(pf[0] < 3.5 && pf[0] < 0.6 * shs[0], "{pf:?} vs {shs:?}");
     // The plot tells its story: name and errors in the title, the true path, the ends.
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.starts_with("<svg"));
+    let title = format!(
+        "5dda5a8b9191710006b573da on ILC site1 F2: mean error particle filter {:.2} m",
+        pf[0]
+    );
     for needle in [
-        "5dda5a8b9191710006b573da on ILC site1 F2: mean error particle filter 2.40 m",
+        title.as_str(),
         "true path (waypoints in time order)",
         "\nstart\n",
         "\nend\n",

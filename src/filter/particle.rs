@@ -71,8 +71,8 @@ pub struct PfSettings {
     /// The estimate: `mmse` (the weighted mean, thesis eq. 3-31) or `cluster` (the weighted
     /// mean of the dominant cluster: the particles within `cluster_radius_m` of the heaviest
     /// 2 m cell, refined twice), which does not fall between two modes; it is the mean
-    /// where the cloud's spread is under half the radius or the cluster holds under 40 %
-    /// of the weight (a wide one-mode cloud).
+    /// where the cloud's spread √(σx² + σy²) is under 1/√2 of the radius or the cluster
+    /// holds under 40 % of the weight (a wide one-mode cloud).
     pub estimate: EstimateKind,
     /// `cluster` estimate: radius of the dominant cluster, m.
     pub cluster_radius_m: f64,
