@@ -75,8 +75,8 @@ pub(crate) fn estimate(
         EstimateKind::Mmse => None,
         // A cloud whose spread (√(σx² + σy²)) is within 1/√2 of the radius has one
         // cluster: its mean, and the hash map's cost is saved (at half the radius the
-        // cluster cost the filter bench 14 %; site1 and the simulated walks score the same
-        // either way, within 0.02 m).
+        // cluster took 8 % of the filter bench's time and cost it 12 %; site1 and the
+        // simulated walks score the same either way, within 0.02 m).
         EstimateKind::Cluster if vx + vy <= 0.5 * cluster_radius_m * cluster_radius_m => None,
         EstimateKind::Cluster => dominant_cluster(particles, 2.0, cluster_radius_m, m.w),
         EstimateKind::Map => dominant_cluster(particles, 1.0, 0.0, m.w),
