@@ -633,3 +633,64 @@ fn declination_auto_says_what_it_used() {
     ]);
     assert_eq!(r.code, 2, "{}", r.stderr);
 }
+
+/// `--seeds` runs once per seed: each seed's figures are that seed's own run's, and the
+/// figures over the seeds their mean and sample sd.
+#[test]
+fn eval_track_over_seeds_agrees_with_the_single_seed_runs() {
+    let site = fixture("ilc/site1");
+    let base = [
+        "eval",
+        "track",
+        site.to_str().unwrap(),
+        "--map",
+        "auto",
+        "--json",
+    ];
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let mut a = base.to_vec();
+        a.extend(extra);
+        let r = pdr(&a);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        serde_json::from_str(&r.stdout).expect("JSON")
+    };
+    let over = json(&["--seeds", "1-2"]);
+    assert_eq!(over["seeds"], serde_json::json!([1, 2]));
+    let mut means = Vec::new();
+    for (i, seed) in ["1", "2"].iter().enumerate() {
+        let one = json(&["--seed", seed]);
+        for m in ["shs", "filter", "smoothed"] {
+            for k in ["mean", "p75"] {
+                let (a, b) = (
+                    over["per_seed"][i][m][k].as_f64().unwrap(),
+                    one["pooled"][m]["all"][k].as_f64().unwrap(),
+                );
+                assert!((a - b).abs() < 1e-9, "seed {seed} {m} {k}: {a} vs {b}");
+            }
+        }
+        means.push(one["pooled"]["filter"]["all"]["mean"].as_f64().unwrap());
+    }
+    let f = &over["over_seeds"]["filter"]["all"]["mean"];
+    let mean = (means[0] + means[1]) / 2.0;
+    let sd = (means[0] - means[1]).abs() / 2f64.sqrt();
+    assert!((f["mean"].as_f64().unwrap() - mean).abs() < 1e-9, "{f}");
+    assert!((f["sd"].as_f64().unwrap() - sd).abs() < 1e-9, "{f}");
+    // The table names every group; --seed beside --seeds is an error, not a silent choice.
+    let mut a = base[..5].to_vec();
+    a.extend(["--seeds", "1,3"]);
+    let t = pdr(&a);
+    assert_eq!(t.code, 0, "{}", t.stderr);
+    assert!(
+        t.stdout.contains("over 2 seed(s)") && t.stdout.contains("walked > 50 m"),
+        "{}",
+        t.stdout
+    );
+    a.extend(["--seed", "2"]);
+    let clash = pdr(&a);
+    assert_eq!(clash.code, 2, "{}", clash.stdout);
+    assert!(
+        clash.stderr.contains("cannot be used with"),
+        "{}",
+        clash.stderr
+    );
+}

@@ -6,6 +6,7 @@ pub mod distance;
 pub mod events;
 pub mod explain;
 pub mod heading;
+pub mod seeds;
 pub mod steps;
 pub mod track;
 

@@ -6,8 +6,9 @@ use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
 use pdr::eval::explain::{WalkWhy, breakdown, breakdown_table, explain_run};
+use pdr::eval::seeds::OverSeeds;
 use pdr::eval::track::{RecordingScore, pool, score_run, waypoints_of};
-use pdr::pipeline::{self, MapCache};
+use pdr::pipeline::{self, MapCache, TrackJob};
 
 #[derive(clap::Args)]
 #[command(
@@ -19,7 +20,10 @@ waypoint polyline) 0–20 m, 20–50 m, > 50 m.\n\n\
 of travel, the steps' heading against it, the distance walked against the polyline, and flags \
 (missed_turn, phantom_turn, wall_pass, reseed, cloud_spread); it writes DIR/NAME.json and \
 DIR/NAME.svg per recording and prints the pooled breakdown: the p75 with only the along- or \
-cross-track part, and what the worst quarter of the waypoints is blamed on."
+cross-track part, and what the worst quarter of the waypoints is blamed on.\n\n\
+--seeds 1-6 runs everything once per seed of the particle filter and prints each seed's pooled \
+mean / p75 and every group's mean over the seeds ± their standard deviation: one seed's figures \
+move by ±0.05-0.1 m on ILC site1, as much as most changes do, so compare changes over seeds."
 )]
 pub struct EvalArgs {
     /// Recordings with waypoints, or folders to search.
@@ -51,6 +55,19 @@ pub struct EvalArgs {
     /// breakdown after the tables (in the JSON with --json).
     #[arg(long, value_name = "DIR")]
     pub explain: Option<PathBuf>,
+    /// Run once per seed of the particle filter (a list: `1-6`, `1,2,5`) and print the
+    /// figures over the seeds instead of one run's tables.
+    #[arg(long, value_name = "LIST", value_parser = seed_list,
+          conflicts_with_all = ["seed", "explain", "plot_dir", "csv", "plot_cdf"])]
+    pub seeds: Option<SeedList>,
+}
+
+/// `--seeds`: one value holding the list (clap would take a `Vec` for repeated values).
+#[derive(Clone, Debug)]
+pub struct SeedList(pub Vec<u64>);
+
+fn seed_list(s: &str) -> Result<SeedList, String> {
+    pdr::eval::seeds::parse_seeds(s).map(SeedList)
 }
 
 pub fn eval(a: EvalArgs) -> u8 {
@@ -63,26 +80,23 @@ pub fn eval(a: EvalArgs) -> u8 {
     }
 }
 
-fn go(a: &EvalArgs) -> pdr::Result<u8> {
-    let job = a.opts.job(pdr::filter::Smoothing::All)?;
-    let paths = pdr::io::find_recordings(&a.paths)?;
-    if !job.events.per_recording() && a.opts.events.is_some() && paths.len() != 1 {
-        return Err(pdr::Error::Settings(
-            "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)".into(),
-        ));
-    }
-    for dir in [&a.plot_dir, &a.explain].into_iter().flatten() {
-        std::fs::create_dir_all(dir).map_err(|e| pdr::Error::io(dir, e))?;
-    }
-    let maps = MapCache::default();
+type Scored = (
+    Vec<RecordingScore>,
+    Vec<Vec<WalkWhy>>,
+    Vec<(PathBuf, pdr::Error)>,
+);
+
+/// Every recording through `job`, in parallel: the scores, the explanations (with
+/// --explain) and the recordings that failed.
+fn run_all(a: &EvalArgs, job: &TrackJob, paths: &[PathBuf], maps: &MapCache) -> Scored {
     let results: Vec<pdr::Result<(RecordingScore, Vec<WalkWhy>)>> = paths
         .par_iter()
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = crate::common::read(p, a.format.0)?;
             waypoints_of(&rec)?;
-            let (map, building) = a.opts.place(&rec, &maps)?;
-            let run = pipeline::track_in(&rec, &job, map.clone(), building)?;
+            let (map, building) = a.opts.place(&rec, maps)?;
+            let run = pipeline::track_in(&rec, job, map.clone(), building)?;
             for w in &run.warnings {
                 eprintln!("warning: {w}");
             }
@@ -106,8 +120,48 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
             Ok((score_run(&rec, &run)?, why))
         })
         .collect();
-    let (both, failures) = crate::batch::partition(&paths, results);
-    let (rows, whys): (Vec<RecordingScore>, Vec<Vec<WalkWhy>>) = both.into_iter().unzip();
+    let (both, failures) = crate::batch::partition(paths, results);
+    let (rows, whys) = both.into_iter().unzip();
+    (rows, whys, failures)
+}
+
+fn go(a: &EvalArgs) -> pdr::Result<u8> {
+    let mut job = a.opts.job(pdr::filter::Smoothing::All)?;
+    let paths = pdr::io::find_recordings(&a.paths)?;
+    if !job.events.per_recording() && a.opts.events.is_some() && paths.len() != 1 {
+        return Err(pdr::Error::Settings(
+            "--events FILE belongs to one recording: give exactly one with it (or --events detect|truth)".into(),
+        ));
+    }
+    for dir in [&a.plot_dir, &a.explain].into_iter().flatten() {
+        std::fs::create_dir_all(dir).map_err(|e| pdr::Error::io(dir, e))?;
+    }
+    let maps = MapCache::default();
+    if let Some(SeedList(seeds)) = &a.seeds {
+        let mut runs = Vec::with_capacity(seeds.len());
+        let mut code = 0;
+        for &seed in seeds {
+            job.options.settings.filter.seed = seed;
+            eprintln!("seed {seed}:");
+            let (rows, _, failures) = run_all(a, &job, &paths, &maps);
+            code = code.max(crate::batch::batch_code(&failures, paths.len()));
+            if rows.is_empty() {
+                return Ok(code);
+            }
+            runs.push((seed, pool(&rows)));
+        }
+        let over = OverSeeds::of(&runs);
+        if a.json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&over.json()).expect("json")
+            );
+        } else {
+            print!("{}", over.table());
+        }
+        return Ok(code);
+    }
+    let (rows, whys, failures) = run_all(a, &job, &paths, &maps);
     let explained = a.explain.as_ref().map(|_| breakdown(&whys));
     let pooled = pool(&rows);
     if let Some(out) = &a.plot_cdf {
