@@ -337,6 +337,9 @@ pub fn check_steps(s: &DetectorSettings) -> Result<()> {
             0.0,
             100.0,
         ),
+        ("steps.handling_yaw_sd", s.handling_yaw_sd, 0.0, 50.0),
+        ("steps.handling_yaw_share", s.handling_yaw_share, 0.0, 1.0),
+        ("steps.handling_yaw_axis", s.handling_yaw_axis, 0.0, 1.0),
     ] {
         range(k, v, lo, hi)?;
     }

@@ -103,9 +103,9 @@ fn the_ipin_trials_read_and_evaluate() {
 
 /// The handling phase: every logfile opens with ~35 s of figure-eight calibration waving,
 /// then standing, before the first POSI. The handling gate keeps most of its peaks from
-/// counting as steps (measured: 959 ungated → 75 over the 25 logfiles, 3 a logfile; the
-/// rate tests alone 371, with the smooth test 148, with the holds 75); the walks after the
-/// first POSI lose none: 3826 steps either way.
+/// counting as steps (measured: 959 ungated → 34 over the 25 logfiles, at most 4 a
+/// logfile; the rate tests alone 371, with the smooth test 148, with the holds 75, with
+/// the yaw test 34); the walks after the first POSI lose none: 3826 steps either way.
 #[test]
 #[ignore = "needs the data sets: ../shared/data/ipin2023"]
 fn the_calibration_waving_is_mostly_not_steps() {
@@ -118,15 +118,21 @@ fn the_calibration_waving_is_mostly_not_steps() {
         handling_smooth_rate3: 0.0,
         handling_hold_s: 0.0,
         handling_smooth_hold_s: 0.0,
+        handling_yaw_sd: 0.0,
         ..on.clone()
     };
     let (mut before, mut walk) = ([0usize; 2], [0usize; 2]);
+    let mut most = 0;
     for p in &paths {
         let rec = pdr::io::read(p, None).unwrap();
         let t0 = rec.truth.waypoints.as_ref().unwrap()[0].t;
         for (i, s) in [&on, &off].into_iter().enumerate() {
             let steps = pdr::steps::detect_steps(&rec, s).unwrap();
-            before[i] += steps.iter().filter(|s| s.t < t0).count();
+            let n = steps.iter().filter(|s| s.t < t0).count();
+            if i == 0 {
+                most = most.max(n);
+            }
+            before[i] += n;
             walk[i] += steps.iter().filter(|s| s.t >= t0).count();
         }
     }
@@ -136,8 +142,8 @@ fn the_calibration_waving_is_mostly_not_steps() {
         before[1]
     );
     assert!(
-        before[0] <= 4 * paths.len() && (before[0] as f64) < 0.12 * before[1] as f64,
-        "gated {} of {} steps before the walks",
+        before[0] <= 2 * paths.len() && (before[0] as f64) < 0.06 * before[1] as f64 && most <= 5,
+        "gated {} of {} steps before the walks, {most} in one logfile",
         before[0],
         before[1]
     );

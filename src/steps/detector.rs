@@ -20,7 +20,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use super::handling::{HandlingGate, SmoothTest};
+use super::handling::{HandlingGate, SmoothTest, YawTest};
 use super::periodic::Periodic;
 use super::salvi::Salvi;
 use crate::error::{Error, Result};
@@ -123,6 +123,16 @@ pub struct DetectorSettings {
     /// Handling gate, slow smooth handling: the RMS of |a| in 4–12 Hz over its sd below 3 Hz
     /// is below this (no heel-strike impacts).
     pub handling_smooth_ratio: f64,
+    /// Handling gate, yaw waving: a step does not count when the rotation rate about
+    /// gravity oscillates with an sd above this over the window (rad/s), and the two tests
+    /// below and the smooth test's impact ratio agree (0 = this test off).
+    pub handling_yaw_sd: f64,
+    /// Handling gate, yaw waving: the oscillation is more than this share of the rate's RMS
+    /// about gravity (a turn has a mean rate: its share is lower).
+    pub handling_yaw_share: f64,
+    /// Handling gate, yaw waving: the principal rotation axis is within acos(this) of
+    /// gravity (a swinging arm or a thigh turns the phone about a horizontal axis).
+    pub handling_yaw_axis: f64,
     /// Handling gate: after the rate tests refuse a step, the steps within this many
     /// seconds are refused too (the same episode), s.
     pub handling_hold_s: f64,
@@ -156,6 +166,12 @@ impl Default for DetectorSettings {
             handling_smooth_rate3: 0.5,
             handling_smooth_tilt: 0.9,
             handling_smooth_ratio: 0.5,
+            // The IPIN waving's false steps that pass the tests above turn the phone to and
+            // fro about the vertical (median sd 1.5 rad/s, share 0.94, axis 0.96); no walk
+            // step measured does that without heel strikes: see the module docs.
+            handling_yaw_sd: 0.8,
+            handling_yaw_share: 0.95,
+            handling_yaw_axis: 0.8,
             // IPIN: 148 -> 75 false steps before the walks; the Inria walks lose 6 more of
             // 837 steps, the sp-sw-har pocket walks 10 more of 1521 (fast turns).
             handling_hold_s: 6.0,
@@ -202,6 +218,9 @@ impl DetectorSettings {
             handling_smooth_rate3: 0.0,
             handling_smooth_tilt: 0.9,
             handling_smooth_ratio: 0.5,
+            handling_yaw_sd: 0.0,
+            handling_yaw_share: 0.95,
+            handling_yaw_axis: 0.8,
             handling_hold_s: 0.0,
             handling_smooth_hold_s: 0.0,
             handling_hold_rate3: 0.3,
@@ -388,7 +407,12 @@ impl StepDetector {
                     ratio: settings.handling_smooth_ratio,
                 },
                 settings.rate_hz,
-            ),
+            )
+            .with_yaw(YawTest {
+                sd: settings.handling_yaw_sd,
+                share: settings.handling_yaw_share,
+                axis: settings.handling_yaw_axis,
+            }),
             handled: 0,
             last_handled: f64::NEG_INFINITY,
             trace: None,

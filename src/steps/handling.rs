@@ -37,6 +37,20 @@
 //! length). IPIN: 148 → 75 false steps; the walks' 3826 kept; Inria 6 more lost, sp-sw-har
 //! 10 more (its fast pocket turns, where the rate tests fire).
 //!
+//! What still passed (70 false steps on the IPIN logfiles, most in a recording's first
+//! 4 s) turns the phone to and fro about gravity, the rocking of a hand held level: the
+//! rate about the mean acceleration's direction has a median sd of 1.5 rad/s over the
+//! window, 0.94 of its RMS (no net turn), and the principal rotation axis lies within 16°
+//! of gravity (|cos| 0.96). The yaw test ([`YawTest`]) refuses a step when that sd exceeds
+//! 0.8 rad/s, its share 0.95, the axis's |cos| 0.8, and the impact ratio is below the smooth
+//! test's. A walk turns the phone about gravity too, but one way (a turn's share is lower:
+//! the IPIN walks' turns reach sd 1.4 rad/s at shares below 0.95), and a swinging arm or a
+//! thigh about a horizontal axis (median |cos| 0.25 in the Inria swinging walks). IPIN: 75
+//! → 34 false steps (at most 4 a logfile); not one step lost of the 14 824 of the IPIN
+//! walks (3826), the Inria (875) and sp-sw-har (1506) recordings and the 125 ILC traces
+//! (8617). pdr's simulated walks, whose |a| has no impacts, lose 40 of 7778, at the turns
+//! into doors.
+//!
 //! Streaming with bounded memory: the rates, accelerations and band powers are summed in blocks of [`BLOCK_S`] on a fixed
 //! grid, the last [`KEEP_S`] kept; the window before a step is the whole blocks inside it,
 //! so the answer does not depend on how far the gyroscope has run ahead of the step.
@@ -57,8 +71,9 @@ pub const KEEP_S: f64 = 20.0;
 struct Block {
     /// The block's index on the grid (start = index · BLOCK_S).
     k: i64,
-    /// Σ ωωᵀ (xx, yy, zz, xy, xz, yz) and the gyroscope's sample count.
+    /// Σ ωωᵀ (xx, yy, zz, xy, xz, yz), Σ ω and the gyroscope's sample count.
     s: [f64; 6],
+    m: [f64; 3],
     n: usize,
     /// Σ a, Σ |a| and the accelerometer's sample count.
     a: [f64; 4],
@@ -72,6 +87,9 @@ impl Block {
     /// Adds another block's sums (a window's sums are a block's, `k` unused).
     fn add(&mut self, o: &Block) {
         for (a, v) in self.s.iter_mut().zip(o.s) {
+            *a += v;
+        }
+        for (a, v) in self.m.iter_mut().zip(o.m) {
             *a += v;
         }
         for (a, v) in self.a.iter_mut().zip(o.a) {
@@ -97,6 +115,17 @@ pub struct SmoothTest {
     pub ratio: f64,
 }
 
+/// The yaw-waving test: a step does not count when, over the window, the rotation rate
+/// about gravity's direction oscillates with an sd above `sd` (rad/s), that oscillation is
+/// more than `share` of its RMS (no net turn), the principal rotation axis is within
+/// acos(`axis`) of gravity, and the smooth test's impact ratio says no heel strikes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct YawTest {
+    pub sd: f64,
+    pub share: f64,
+    pub axis: f64,
+}
+
 /// The gate (see the module docs). `window_s` the window before a step; `rate2`, `rate3`
 /// the thresholds on the RMS rates about the second and third principal axes, rad/s (0 =
 /// that test off); `smooth` the test for slow, smooth handling.
@@ -106,6 +135,7 @@ pub struct HandlingGate {
     rate2: f64,
     rate3: f64,
     smooth: Option<SmoothTest>,
+    yaw: Option<YawTest>,
     /// |a| on the detector's uniform grid through 12 Hz low-pass, 4 Hz high-pass (the
     /// impacts), and through the 3 Hz low-pass (the gait band).
     impact: Option<(SosFilter, SosFilter, SosFilter)>,
@@ -120,6 +150,7 @@ impl HandlingGate {
             rate2,
             rate3,
             smooth: None,
+            yaw: None,
             impact: None,
             settled: false,
             blocks: VecDeque::new(),
@@ -138,6 +169,15 @@ impl HandlingGate {
                 Butterworth::lowpass(4, 3f64.min(0.3 * rate_hz), rate_hz).filter(),
             ));
             self.smooth = Some(test);
+        }
+        self
+    }
+
+    /// Adds the yaw-waving test (it needs the smooth test, for the tilt's and the impact
+    /// ratio's sums; without one it stays off).
+    pub fn with_yaw(mut self, test: YawTest) -> Self {
+        if test.sd > 0.0 && self.smooth.is_some() {
+            self.yaw = Some(test);
         }
         self
     }
@@ -195,6 +235,9 @@ impl HandlingGate {
             return;
         };
         for (a, v) in b.s.iter_mut().zip(sq) {
+            *a += v;
+        }
+        for (a, v) in b.m.iter_mut().zip(w) {
             *a += v;
         }
         b.n += 1;
@@ -309,6 +352,36 @@ impl HandlingGate {
         (gait > 0.0).then(|| sd(w.band[0], w.band[1]) / gait)
     }
 
+    /// The rotation about gravity over the window before `t`: the sd of the rate about the
+    /// mean acceleration's direction, that sd's share of its RMS, and |cos| of the angle
+    /// between the principal rotation axis and that direction; `None` without samples.
+    pub fn yaw(&self, t: f64) -> Option<[f64; 3]> {
+        Self::yaw_of(&self.window(t))
+    }
+
+    fn yaw_of(w: &Block) -> Option<[f64; 3]> {
+        if w.n == 0 || w.na == 0 {
+            return None;
+        }
+        let g = nalgebra::Vector3::new(w.a[0], w.a[1], w.a[2]).try_normalize(1e-9)?;
+        let n = w.n as f64;
+        let s = w.s;
+        let c = Matrix3::new(
+            s[0], s[3], s[4], //
+            s[3], s[1], s[5], //
+            s[4], s[5], s[2],
+        ) / n;
+        let mean = nalgebra::Vector3::new(w.m[0], w.m[1], w.m[2]) / n;
+        // E[(ω·g)²] and E[ω·g]: the rate about gravity's RMS and mean.
+        let ms = g.dot(&(c * g)).max(0.0);
+        let sd = (ms - mean.dot(&g).powi(2)).max(0.0).sqrt();
+        let share = if ms > 0.0 { sd / ms.sqrt() } else { 0.0 };
+        let eig = c.symmetric_eigen();
+        let top = eig.eigenvalues.imax();
+        let axis = eig.eigenvectors.column(top).dot(&g).abs();
+        Some([sd, share, axis])
+    }
+
     /// Whether the rate tests alone refuse at `t` (surer than the smooth test: they never
     /// fire on the walks measured but in the fastest pocket turns).
     pub fn strong(&self, t: f64) -> bool {
@@ -336,10 +409,19 @@ impl HandlingGate {
         let Some(sm) = self.smooth else {
             return false;
         };
-        match (Self::tilt_of(&w), Self::ratio_of(&w)) {
-            (Some(tilt), Some(ratio)) => r3 > sm.rate3 && tilt < sm.tilt && ratio < sm.ratio,
-            _ => false,
+        let Some(ratio) = Self::ratio_of(&w) else {
+            return false;
+        };
+        if ratio >= sm.ratio {
+            return false;
         }
+        if r3 > sm.rate3 && Self::tilt_of(&w).is_some_and(|tilt| tilt < sm.tilt) {
+            return true;
+        }
+        self.yaw.is_some_and(|y| {
+            Self::yaw_of(&w)
+                .is_some_and(|[sd, share, axis]| sd > y.sd && share > y.share && axis > y.axis)
+        })
     }
 }
 
@@ -433,6 +515,57 @@ mod tests {
             g.push(i as f64 * 0.01, [2.5, 0.9, 0.7]);
         }
         assert!(!g.handling(3.0) && g.tilt(3.0).is_none());
+    }
+
+    /// Yawing the phone to and fro about gravity at a walking rhythm without heel strikes
+    /// (the IPIN waving that passes the other tests) is handling; the same rotation about a
+    /// horizontal axis (a swinging arm), a turn about gravity, and the yawing with heel
+    /// strikes are walking.
+    #[test]
+    fn yawing_about_gravity_is_handling_and_turns_and_swings_are_not() {
+        let tau = std::f64::consts::TAU;
+        let smooth = SmoothTest {
+            rate3: 0.5,
+            tilt: 0.9,
+            ratio: 0.5,
+        };
+        let yaw = YawTest {
+            sd: 0.8,
+            share: 0.95,
+            axis: 0.8,
+        };
+        // `rate(t)` about the unit `axis` in the phone's frame, gravity along z.
+        let run = |axis: [f64; 3], rate: &dyn Fn(f64) -> f64, impacts: f64| {
+            let mut g = HandlingGate::new(2.0, 2.6, 1.5)
+                .with_smooth(smooth, 100.0)
+                .with_yaw(yaw);
+            for i in 0..1000 {
+                let t = i as f64 * 0.01;
+                let r = rate(t);
+                let ph = (t % 0.55) - 0.1;
+                let m = 9.81 * (1.0 + 0.1 * (tau * 1.8 * t).sin())
+                    + impacts * (-(ph * ph) / (2.0 * 0.02 * 0.02)).exp();
+                g.push(t, [r * axis[0] + 0.1, r * axis[1] + 0.05, r * axis[2]]);
+                g.push_accel(t, [0.0, 0.0, m]);
+                g.push_magnitude(t, m);
+            }
+            (g.handling(10.0), g.yaw(10.0).unwrap())
+        };
+        let wave = |t: f64| 2.0 * (tau * 0.9 * t).sin();
+        let (waving, [sd, share, axis]) = run([0.0, 0.0, 1.0], &wave, 0.0);
+        assert!(waving, "sd {sd} share {share} axis {axis}");
+        assert!((sd - 2.0 / 2f64.sqrt()).abs() < 0.05 && share > 0.99 && axis > 0.99);
+        let (swing, [.., axis]) = run([1.0, 0.0, 0.0], &wave, 0.0);
+        assert!(!swing && axis < 0.1, "axis {axis}");
+        // A 90° turn in the last second of the window: a mean rate, a share of 0.7.
+        let turn = |t: f64| if t > 9.0 { tau / 4.0 } else { 0.0 };
+        let (turning, [sd, share, _]) = run([0.0, 0.0, 1.0], &turn, 0.0);
+        assert!(!turning && share < 0.75, "sd {sd} share {share}");
+        let (strikes, _) = run([0.0, 0.0, 1.0], &wave, 15.0);
+        assert!(!strikes);
+        // Off without the smooth test (no tilt or impact sums to go by).
+        let g = HandlingGate::new(2.0, 2.6, 1.5).with_yaw(yaw);
+        assert!(g.yaw.is_none());
     }
 
     /// The answer at t is the same whether the gyroscope stopped at t or ran on (the
