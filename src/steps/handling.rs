@@ -300,16 +300,23 @@ impl HandlingGate {
         w
     }
 
-    fn rates_of(w: &Block) -> Option<[f64; 3]> {
+    /// The rotation rate's second moment `C = mean(ω ωᵀ)` over the window's samples.
+    fn moment_of(w: &Block) -> Option<Matrix3<f64>> {
         if w.n == 0 {
             return None;
         }
         let s = w.s;
-        let c = Matrix3::new(
-            s[0], s[3], s[4], //
-            s[3], s[1], s[5], //
-            s[4], s[5], s[2],
-        ) / w.n as f64;
+        Some(
+            Matrix3::new(
+                s[0], s[3], s[4], //
+                s[3], s[1], s[5], //
+                s[4], s[5], s[2],
+            ) / w.n as f64,
+        )
+    }
+
+    fn rates_of(w: &Block) -> Option<[f64; 3]> {
+        let c = Self::moment_of(w)?;
         let mut e: Vec<f64> = c
             .symmetric_eigenvalues()
             .iter()
@@ -360,18 +367,12 @@ impl HandlingGate {
     }
 
     fn yaw_of(w: &Block) -> Option<[f64; 3]> {
-        if w.n == 0 || w.na == 0 {
+        if w.na == 0 {
             return None;
         }
+        let c = Self::moment_of(w)?;
         let g = nalgebra::Vector3::new(w.a[0], w.a[1], w.a[2]).try_normalize(1e-9)?;
-        let n = w.n as f64;
-        let s = w.s;
-        let c = Matrix3::new(
-            s[0], s[3], s[4], //
-            s[3], s[1], s[5], //
-            s[4], s[5], s[2],
-        ) / n;
-        let mean = nalgebra::Vector3::new(w.m[0], w.m[1], w.m[2]) / n;
+        let mean = nalgebra::Vector3::new(w.m[0], w.m[1], w.m[2]) / w.n as f64;
         // E[(ω·g)²] and E[ω·g]: the rate about gravity's RMS and mean.
         let ms = g.dot(&(c * g)).max(0.0);
         let sd = (ms - mean.dot(&g).powi(2)).max(0.0).sqrt();
