@@ -124,8 +124,9 @@ pub struct DetectorSettings {
     /// is below this (no heel-strike impacts).
     pub handling_smooth_ratio: f64,
     /// Handling gate, yaw waving: a step does not count when the rotation rate about
-    /// gravity oscillates with an sd above this over the window (rad/s), and the two tests
-    /// below and the smooth test's impact ratio agree (0 = this test off).
+    /// gravity oscillates with an sd above this over the window (rad/s), and
+    /// `handling_yaw_share`, `handling_yaw_axis` and the smooth test's impact ratio agree
+    /// (0 = this test off).
     pub handling_yaw_sd: f64,
     /// Handling gate, yaw waving: the oscillation is more than this share of the rate's RMS
     /// about gravity (a turn has a mean rate: its share is lower).
