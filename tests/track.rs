@@ -685,6 +685,15 @@ fn eval_track_over_seeds_agrees_with_the_single_seed_runs() {
         "{}",
         t.stdout
     );
+    let mut bad = base[..5].to_vec();
+    bad.extend(["--seeds", "3-1"]);
+    let r = pdr(&bad);
+    assert_eq!(r.code, 2, "{}", r.stdout);
+    assert!(
+        r.stderr.contains("'3-1'") && r.stderr.contains("a range goes up"),
+        "{}",
+        r.stderr
+    );
     a.extend(["--seed", "2"]);
     let clash = pdr(&a);
     assert_eq!(clash.code, 2, "{}", clash.stdout);

@@ -140,11 +140,18 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
     if let Some(SeedList(seeds)) = &a.seeds {
         let mut runs = Vec::with_capacity(seeds.len());
         let mut code = 0;
+        let mut reported: Option<Vec<PathBuf>> = None;
         for &seed in seeds {
             job.options.settings.filter.seed = seed;
             eprintln!("seed {seed}:");
             let (rows, _, failures) = run_all(a, &job, &paths, &maps);
-            code = code.max(crate::batch::batch_code(&failures, paths.len()));
+            // The same recordings fail or lack truth under every seed: say so once, and
+            // again only for a seed whose failures differ.
+            let failed: Vec<PathBuf> = failures.iter().map(|(p, _)| p.clone()).collect();
+            if reported.as_ref() != Some(&failed) {
+                code = code.max(crate::batch::batch_code(&failures, paths.len()));
+                reported = Some(failed);
+            }
             if rows.is_empty() {
                 return Ok(code);
             }
