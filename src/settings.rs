@@ -395,6 +395,7 @@ pub fn check_attitude(s: &EkfSettings) -> Result<()> {
             1.0,
         ),
         ("attitude.field_reset_s", s.field_reset_s, 0.0, 86_400.0),
+        ("attitude.gyro_bias_switch", s.gyro_bias_switch, 0.0, 1.0),
     ] {
         range(k, v, lo, hi)?;
     }

@@ -299,14 +299,15 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
 }
 
 /// The bias-injection test: 0.05 rad/s added to every axis of the six Senslogs
-/// walks' gyroscope. With the bias state (`--attitude-preset uncalibrated`: what an
-/// uncalibrated phone wants) the mean angle error rises by under 1° over the clean run
-/// (measured 7.43° clean → 7.34° biased over the six walks); without it (the default, which
-/// learns the bias only at rest and while standing) it is a failure (7.29° → 35.1°): the
-/// state is not the default because indoors it costs the clean ILC walks (docs/results.md).
+/// walks' gyroscope. With the bias state (`--attitude-preset uncalibrated`) the mean angle
+/// error rises by under 1° over the clean run (measured 7.43° clean → 7.34° biased over the
+/// six walks); so it does with the default, which runs the bias state alongside and takes
+/// its attitude once it has found a bias over `gyro_bias_switch` (7.29° → 7.85°: the first
+/// 10-15 s of each walk are the filter's without); without that second filter (which
+/// learns the bias only at rest and while standing) it is a failure (7.29° → 35.1°).
 #[test]
 #[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
-fn an_injected_gyroscope_bias_is_learnt_by_the_bias_state() {
+fn an_injected_gyroscope_bias_is_learnt_by_the_default_filter() {
     use pdr::eval::attitude::{AttitudeEval, score_recording};
     let walks: Vec<PathBuf> = ["NoDist", "Dist"]
         .iter()
@@ -364,7 +365,17 @@ fn an_injected_gyroscope_bias_is_learnt_by_the_bias_state() {
     let default = pdr::attitude::EkfSettings::default();
     let (clean, biased) = (mean(default.clone(), 0.0), mean(default, 0.05));
     assert!(
-        biased - clean > 10.0,
+        biased - clean < 1.0,
         "the default: {clean:.2}° → {biased:.2}°"
+    );
+    assert!(clean < 7.5, "the default, clean: {clean:.2}°");
+    let single = pdr::attitude::EkfSettings {
+        gyro_bias_switch: 0.0,
+        ..Default::default()
+    };
+    let (clean, biased) = (mean(single.clone(), 0.0), mean(single, 0.05));
+    assert!(
+        biased - clean > 10.0,
+        "without the second filter: {clean:.2}° → {biased:.2}°"
     );
 }

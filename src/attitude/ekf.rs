@@ -116,6 +116,12 @@ pub struct EkfSettings {
     /// taught; a share of 0.3 halves what the bias state costs on clean walks (ILC,
     /// IPIN) and learns an injected bias as well.
     pub gyro_bias_acc_gain: f64,
+    /// Without a bias state (`gyro_bias_sd` 0, deviation filter only): a second filter with
+    /// one (the `uncalibrated` preset's) runs alongside, and its attitude is the one given
+    /// while it has found a bias of more than this, rad/s (beyond what rest and standing
+    /// taught), learnt to an sd of a quarter of it; back to the filter without once it is
+    /// under half. 0: no second filter.
+    pub gyro_bias_switch: f64,
 }
 
 impl Default for EkfSettings {
@@ -151,6 +157,7 @@ impl Default for EkfSettings {
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
             gyro_bias_acc_gain: 0.3,
+            gyro_bias_switch: 0.06,
         }
     }
 }
@@ -184,21 +191,29 @@ impl EkfSettings {
             gyro_bias_sd: 0.0,
             gyro_bias_walk: 0.0,
             gyro_bias_acc_gain: 1.0,
+            gyro_bias_switch: 0.06,
         }
     }
 
     /// pdr's filter with the gyroscope's bias as a state (initial sd 0.05 rad/s, random
     /// walk 1e-5 rad/s/√s), for phones whose gyroscope the platform does not calibrate:
-    /// it learns a bias while walking, through gravity and the magnetometer, where the
-    /// default learns it only at rest and while the walker stands. On the six Inria walks
-    /// with 0.05 rad/s added to every axis the mean angle error is 7.34° (7.43° clean;
-    /// the default: 35.1°, 7.29° clean); on calibrated phones indoors it costs (ILC site1
-    /// filter mean 3.15 m against 2.86, docs/results.md).
+    /// it learns a bias while walking, through gravity and the magnetometer, from the
+    /// first sample. On the six Inria walks with 0.05 rad/s added to every axis the mean
+    /// angle error is 7.34° (7.43° clean; the default, which takes this filter's attitude
+    /// only once it has found a bias (`gyro_bias_switch`), 7.85°, 7.29° clean; without
+    /// that, 35.1°); on calibrated phones indoors it costs (ILC site1 filter mean 3.15 m
+    /// against 2.86, docs/results.md).
     pub fn uncalibrated() -> Self {
+        Self::uncalibrated_from(&Self::default())
+    }
+
+    /// These settings with the `uncalibrated` preset's bias state (and no second filter).
+    pub fn uncalibrated_from(s: &EkfSettings) -> Self {
         EkfSettings {
             gyro_bias_sd: 0.05,
             gyro_bias_walk: 1e-5,
-            ..Self::default()
+            gyro_bias_switch: 0.06,
+            ..s.clone()
         }
     }
 
@@ -289,6 +304,8 @@ pub struct EkfStats {
     pub relative_heading: bool,
     /// Started six-axis, then a magnetometer sample turned the heading to magnetic north.
     pub mag_aligned: bool,
+    /// Times the bias-learning second filter's attitude was taken (`gyro_bias_switch`).
+    pub bias_switches: u64,
 }
 
 /// The filter. Feed samples in time order with [`AttitudeEkf::gyro`], [`AttitudeEkf::acc`]

@@ -29,6 +29,11 @@ use crate::error::Result;
 
 use crate::math::skew;
 
+/// The bias the second filter found (`gyro_bias_switch`) must hold this long before its
+/// attitude is given, s: on the ILC site1 traces (calibrated gyroscopes) the bias state
+/// overshoots for a few seconds while the heading and the field reference settle.
+const SWITCH_HOLD_S: f64 = 5.0;
+
 #[derive(Clone, Debug)]
 pub struct DeviationEkf {
     q: Vector4<f64>,
@@ -42,6 +47,12 @@ pub struct DeviationEkf {
     bias_state: bool,
     /// The share of the current update's correction the bias takes.
     bias_share: f64,
+    /// The filter with a bias state that runs alongside (`gyro_bias_switch`), and whether
+    /// its attitude is the one given.
+    learner: Option<Box<DeviationEkf>>,
+    switched: bool,
+    /// Since when the learner's bias has been over the threshold.
+    found_since: Option<f64>,
     /// Initialisation, clocks, gates and the field reference (shared with the other filter).
     core: Core,
 }
@@ -60,6 +71,17 @@ impl DeviationEkf {
             p_bb: Matrix3::identity() * settings.gyro_bias_sd.powi(2),
             bias_state: settings.gyro_bias_sd > 0.0,
             bias_share: 1.0,
+            learner: (settings.gyro_bias_switch > 0.0 && settings.gyro_bias_sd <= 0.0)
+                .then(|| {
+                    DeviationEkf::new(EkfSettings {
+                        gyro_bias_switch: 0.0,
+                        ..EkfSettings::uncalibrated_from(&settings)
+                    })
+                    .map(Box::new)
+                })
+                .transpose()?,
+            switched: false,
+            found_since: None,
             core,
         })
     }
@@ -68,11 +90,20 @@ impl DeviationEkf {
     pub fn with_initial(mut self, q: UnitQuaternion<f64>, field: FieldRef) -> Self {
         self.q = quat::from_unit(&q);
         self.core.start_with(field);
+        self.learner = self.learner.map(|l| Box::new(l.with_initial(q, field)));
         self
     }
 
     pub fn attitude(&self) -> Option<UnitQuaternion<f64>> {
-        self.core.initialised().then(|| quat::to_unit(&self.q))
+        match &self.learner {
+            Some(l) if self.switched => l.attitude(),
+            _ => self.core.initialised().then(|| quat::to_unit(&self.q)),
+        }
+    }
+
+    /// Whether the attitude given is the bias-learning filter's (`gyro_bias_switch`).
+    pub fn switched(&self) -> bool {
+        self.switched
     }
 
     pub fn field(&self) -> FieldRef {
@@ -86,13 +117,51 @@ impl DeviationEkf {
     /// the heading to magnetic north once.
     pub fn six_axis(&mut self) {
         self.core.six_axis();
+        if let Some(l) = &mut self.learner {
+            l.six_axis();
+        }
     }
 
     pub fn stats(&self) -> EkfStats {
         self.core.stats
     }
 
+    /// With a bias state: its estimate (rad/s, body axes, beyond the bias learnt at rest)
+    /// and its sd per axis.
+    pub fn gyro_bias(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        self.bias_state
+            .then(|| (self.b, self.p_bb.diagonal().map(|v| v.max(0.0).sqrt())))
+    }
+
+    /// Whether the bias state has found a bias that matters: over `threshold` (rad/s) with
+    /// an sd under a quarter of it; once found, until it is under half the threshold.
+    fn bias_found(&self, threshold: f64, found: bool) -> bool {
+        let Some((b, sd)) = self.gyro_bias() else {
+            return false;
+        };
+        let b = b.norm();
+        if found {
+            b > 0.5 * threshold
+        } else {
+            b > threshold && sd.norm() < 0.25 * threshold
+        }
+    }
+
     pub fn gyro(&mut self, t: f64, w: [f64; 3]) {
+        if let Some(l) = &mut self.learner {
+            l.gyro(t, w);
+            let found = l.bias_found(self.core.s.gyro_bias_switch, self.switched);
+            if found {
+                let since = *self.found_since.get_or_insert(t);
+                if !self.switched && t - since >= SWITCH_HOLD_S {
+                    self.switched = true;
+                    self.core.stats.bias_switches += 1;
+                }
+            } else {
+                self.found_since = None;
+                self.switched = false;
+            }
+        }
         let w = self.core.unbias(t, w);
         let Some(dt) = self.core.gyro_dt(t) else {
             return;
@@ -118,6 +187,9 @@ impl DeviationEkf {
     }
 
     pub fn acc(&mut self, t: f64, a: [f64; 3]) {
+        if let Some(l) = &mut self.learner {
+            l.acc(t, a);
+        }
         let a = Vector3::new(a[0], a[1], a[2]);
         self.core.note_acc(t, &a);
         if self.initialising(t, Some(a), None) {
@@ -138,6 +210,9 @@ impl DeviationEkf {
     }
 
     pub fn mag(&mut self, t: f64, m: [f64; 3]) {
+        if let Some(l) = &mut self.learner {
+            l.mag(t, m);
+        }
         let m = Vector3::new(m[0], m[1], m[2]);
         if self.initialising(t, None, Some(m)) {
             return;
@@ -554,11 +629,12 @@ mod six_axis_tests {
     fn the_bias_state_learns_a_constant_gyroscope_bias() {
         let d = DIP.to_radians();
         let field = Vector3::new(0.0, B * d.cos(), -B * d.sin());
-        let run = |bias_sd: f64| {
+        let run = |bias_sd: f64, switch: f64, bias: f64| {
             let s = EkfSettings {
                 gyro_bias_sd: bias_sd,
                 gyro_bias_walk: 1e-5,
                 still_gyro_bias: false,
+                gyro_bias_switch: switch,
                 ..EkfSettings::default()
             };
             let mut f = DeviationEkf::new(s)
@@ -575,7 +651,7 @@ mod six_axis_tests {
                     0.25 * (0.2 * t).sin(),
                 );
                 q *= UnitQuaternion::from_scaled_axis(w * 0.01);
-                f.gyro(t, [w.x + 0.05, w.y + 0.05, w.z + 0.05]);
+                f.gyro(t, [w.x + bias, w.y + bias, w.z + bias]);
                 let g = q.inverse() * Vector3::new(0.0, 0.0, 9.81);
                 f.acc(t, [g.x, g.y, g.z]);
                 if i % 2 == 0 {
@@ -586,13 +662,21 @@ mod six_axis_tests {
                     worst = worst.max(quat::angle_between(&f.attitude().unwrap(), &q).to_degrees());
                 }
             }
-            (worst, f.b)
+            (worst, f.b, f.stats().bias_switches)
         };
-        let (with, b) = run(0.05);
+        let (with, b, _) = run(0.05, 0.0, 0.05);
         assert!(with < 3.0, "with the bias state: {with}° (bias {b})");
         assert!((b - Vector3::repeat(0.05)).norm() < 0.01, "{b}");
-        let (without, _) = run(0.0);
+        let (without, _, _) = run(0.0, 0.0, 0.05);
         assert!(without > 2.0 * with, "without: {without}°, with: {with}°");
+        // The default: no bias state, the second filter's attitude once its bias holds.
+        let (switched, _, n) = run(0.0, 0.06, 0.05);
+        assert_eq!(n, 1, "switches");
+        assert!(switched < 3.0, "switched: {switched}°");
+        // A clean gyroscope: no switch, the filter without a bias state to the bit.
+        let (clean, _, n) = run(0.0, 0.06, 0.0);
+        assert_eq!(n, 0, "switches on a clean gyroscope");
+        assert_eq!(clean, run(0.0, 0.0, 0.0).0);
     }
 
     /// The `uncalibrated` preset is the default with a bias state; an unknown name lists it.

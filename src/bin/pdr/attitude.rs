@@ -148,8 +148,20 @@ fn go(a: Args) -> pdr::Result<()> {
     };
     let stats_line = |states: usize, s: attitude::EkfStats| {
         eprintln!(
-            "{states} states; accelerometer updates {} (gated {}), magnetometer updates {} (gated {}, rejected {})",
-            s.acc_updates, s.acc_gated, s.mag_updates, s.mag_gated, s.mag_rejected
+            "{states} states; accelerometer updates {} (gated {}), magnetometer updates {} (gated {}, rejected {}){}",
+            s.acc_updates,
+            s.acc_gated,
+            s.mag_updates,
+            s.mag_gated,
+            s.mag_rejected,
+            if s.bias_switches > 0 {
+                format!(
+                    "; a gyroscope bias found while moving: the bias state's attitude taken {} time(s)",
+                    s.bias_switches
+                )
+            } else {
+                String::new()
+            }
         );
     };
     // Without resampling the attitude streams: rows written as the filter makes them.
