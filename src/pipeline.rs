@@ -32,6 +32,8 @@ pub struct StepsAndHeadings {
     pub attitude_q: Vec<UnitQuaternion<f64>>,
     /// The headings are relative to the start (six-axis attitude, no magnetometer).
     pub relative_heading: bool,
+    /// Said when the attitude filter found a gyroscope bias while moving.
+    pub bias_note: Option<String>,
 }
 
 /// Whether a recording has a magnetometer stream (calibrated or not).
@@ -106,6 +108,18 @@ pub fn replay(
     Ok((out, notes))
 }
 
+/// Says when the attitude filter found a gyroscope bias while moving and took the
+/// bias-learning filter's attitude (`attitude.gyro_bias_switch`).
+pub(crate) fn bias_note(tracker: &Tracker) -> Option<String> {
+    let n = tracker.attitude_stats()?.bias_switches;
+    (n > 0).then(|| {
+        format!(
+            "the gyroscope has a bias the rest periods did not teach: the attitude filter with a bias state took over ({n} time{})",
+            if n == 1 { "" } else { "s" }
+        )
+    })
+}
+
 pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
     let mut setup = setup_for(rec, o);
     setup.attitude_updates = true;
@@ -117,6 +131,7 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
         attitude_t: Vec::new(),
         attitude_q: Vec::new(),
         relative_heading: tracker.relative_heading(),
+        bias_note: bias_note(&tracker),
     };
     for u in updates {
         match u {
@@ -188,6 +203,7 @@ pub fn steps_and_headings_streamed(
         attitude_t: Vec::new(),
         attitude_q: Vec::new(),
         relative_heading: tracker.relative_heading(),
+        bias_note: bias_note(&tracker),
     })
 }
 
@@ -689,6 +705,7 @@ impl TrackRun {
     pub fn notes(&self) -> Vec<String> {
         run_notes(&RunNotes {
             declination: self.declination_note.as_deref(),
+            attitude: self.sh.bias_note.as_deref(),
             relative_heading: self.sh.relative_heading,
             start_turn: self.sh.start_turn(&self.start),
             start: &self.start,
@@ -853,6 +870,8 @@ impl MapCache {
 /// What [`TrackRun::notes`] says, from the parts of a run (whole or streamed).
 pub(crate) struct RunNotes<'a> {
     pub declination: Option<&'a str>,
+    /// What the attitude filter found (a gyroscope bias while moving).
+    pub attitude: Option<&'a str>,
     pub relative_heading: bool,
     /// The turn from the first step's heading to a given start heading.
     pub start_turn: Option<f64>,
@@ -863,6 +882,7 @@ pub(crate) struct RunNotes<'a> {
 
 pub(crate) fn run_notes(r: &RunNotes) -> Vec<String> {
     let mut out: Vec<String> = r.declination.iter().map(|s| s.to_string()).collect();
+    out.extend(r.attitude.map(str::to_string));
     if let (false, Some(turn), crate::filter::Start::Pose(_, h)) =
         (r.relative_heading, r.start_turn, r.start.filter)
     {

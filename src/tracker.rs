@@ -329,6 +329,11 @@ impl Tracker {
         self.setup.six_axis && self.setup.options.settings.heading.source == HeadingSource::Ekf
     }
 
+    /// What the attitude filter did so far (`None` with the rotation vector as heading).
+    pub fn attitude_stats(&self) -> Option<crate::attitude::EkfStats> {
+        self.attitude.as_ref().map(|f| f.stats())
+    }
+
     /// Which streams were used and how (for reports).
     pub fn notes(&self) -> &[String] {
         &self.notes

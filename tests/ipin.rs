@@ -53,6 +53,25 @@ fn the_ipin_trials_read_and_evaluate() {
         .unwrap();
     let m = t25r3["stats"]["shs"]["mean"].as_f64().unwrap();
     assert!(m < 8.0, "T25 repetition 3: mean {m}");
+    // T25 repetition 4's gyroscope has a bias that neither rest nor standing teach: the
+    // bias-learning filter takes over (measured 2.58 m mean; 6.04 without it) and says so.
+    let name = "IPIN2023_T3_TrainingTrial25_repetition04";
+    let t25r4 = v["recordings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"] == name)
+        .unwrap();
+    let m = t25r4["stats"]["shs"]["mean"].as_f64().unwrap();
+    assert!(m < 4.0, "T25 repetition 4: mean {m}");
+    let path = dir.join(format!("{name}.txt.gz"));
+    let r = common::pdr(&["track", path.to_str().unwrap(), "--no-map", "-o", "-"]);
+    assert!(
+        r.stderr
+            .contains("the attitude filter with a bias state took over"),
+        "{}",
+        r.stderr
+    );
     // Floors from the barometer alone (issue 14): every waypoint of the 24 one-floor walks
     // on its floor, and the walk down two floors and back twice (measured: all 11 right,
     // four changes of 5.6-5.8 m).

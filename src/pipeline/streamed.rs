@@ -251,8 +251,10 @@ pub fn track_each(
         barometer: fl.pressure_samples > 1,
     });
     let filter = tracker.filter_summary();
+    let bias = super::bias_note(&tracker);
     let notes = run_notes(&super::RunNotes {
         declination: declination.as_deref(),
+        attitude: bias.as_deref(),
         relative_heading: tracker.relative_heading(),
         start_turn: match start.filter {
             crate::filter::Start::Pose(_, h) => Some(h - out.first_heading.unwrap_or(0.0)),
