@@ -562,6 +562,10 @@ mod tests {
             ),
             ("[filter]\nlength_sd = -0.1\n", "filter.length_sd"),
             ("[attitude]\ngyro_noise = 1e9\n", "attitude.gyro_noise"),
+            (
+                "[attitude]\ngyro_bias_switch = -0.1\n",
+                "attitude.gyro_bias_switch",
+            ),
             ("[length]\nk = 30\n", "length.k"),
             (
                 "[heading]\ndeclination_deg = 400\n",

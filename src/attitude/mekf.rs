@@ -72,13 +72,7 @@ impl DeviationEkf {
             bias_state: settings.gyro_bias_sd > 0.0,
             bias_share: 1.0,
             learner: (settings.gyro_bias_switch > 0.0 && settings.gyro_bias_sd <= 0.0)
-                .then(|| {
-                    DeviationEkf::new(EkfSettings {
-                        gyro_bias_switch: 0.0,
-                        ..EkfSettings::uncalibrated_from(&settings)
-                    })
-                    .map(Box::new)
-                })
+                .then(|| DeviationEkf::new(EkfSettings::uncalibrated_from(&settings)).map(Box::new))
                 .transpose()?,
             switched: false,
             found_since: None,
@@ -99,11 +93,6 @@ impl DeviationEkf {
             Some(l) if self.switched => l.attitude(),
             _ => self.core.initialised().then(|| quat::to_unit(&self.q)),
         }
-    }
-
-    /// Whether the attitude given is the bias-learning filter's (`gyro_bias_switch`).
-    pub fn switched(&self) -> bool {
-        self.switched
     }
 
     pub fn field(&self) -> FieldRef {
