@@ -105,7 +105,8 @@ pub struct DetectorSettings {
     /// seen the step yet).
     pub walk_lookahead: bool,
     /// Handling gate (with a gyroscope): the window before a step whose rotation is
-    /// measured, s.
+    /// measured, s. A step in a recording's first window is judged on the first full one
+    /// (it waits until then).
     pub handling_window_s: f64,
     /// Handling gate: a step does not count when the RMS rotation rate about the second
     /// principal axis over the window exceeds this, rad/s (waving turns the phone about
@@ -365,6 +366,11 @@ pub struct StepDetector {
     gate: HandlingGate,
     handled: usize,
     last_handled: f64,
+    /// The first gyroscope sample's time: a step whose gate window would begin before it
+    /// waits until the window is full.
+    gyro_start: Option<f64>,
+    /// Steps (time, acceleration range) waiting for the gate's first full window.
+    pending: VecDeque<(f64, f64)>,
     trace: Option<Trace>,
 }
 
@@ -416,6 +422,8 @@ impl StepDetector {
             }),
             handled: 0,
             last_handled: f64::NEG_INFINITY,
+            gyro_start: None,
+            pending: VecDeque::new(),
             trace: None,
             s: settings,
         })
@@ -442,7 +450,29 @@ impl StepDetector {
     /// with the accelerometer's (a gyroscope sample at the same time first). Without any,
     /// every step counts.
     pub fn push_gyro(&mut self, t: f64, w: [f64; 3]) {
+        if self.gyro_start.is_none() && t.is_finite() && self.gate.enabled() {
+            self.gyro_start = Some(t);
+        }
         self.gate.push(t, w);
+    }
+
+    /// When the gate's first full window ends (on the sensors' clock), if it has one.
+    fn first_full(&self) -> Option<f64> {
+        self.gyro_start.map(|g| g + self.s.handling_window_s)
+    }
+
+    /// Decides the steps that waited for the gate's first full window, once the sensors'
+    /// clock has passed it (`now`; every one at the end).
+    fn release(&mut self, now: f64, out: &mut Vec<Step>) {
+        let Some(full) = self.first_full() else {
+            return;
+        };
+        if now < full {
+            return;
+        }
+        while let Some((t, range)) = self.pending.pop_front() {
+            self.decide(t, range, (t - self.shift_s).max(full), out);
+        }
     }
 
     /// How many peaks the handling gate refused so far.
@@ -481,6 +511,7 @@ impl StepDetector {
             self.emit(p.t, out);
         }
         self.peaks = peaks;
+        self.release(f64::INFINITY, out);
     }
 
     /// One sample on the uniform grid.
@@ -520,6 +551,7 @@ impl StepDetector {
             self.emit(p.t, out);
         }
         self.peaks = peaks;
+        self.release(t, out);
     }
 
     fn emit(&mut self, t: f64, out: &mut Vec<Step>) {
@@ -534,7 +566,19 @@ impl StepDetector {
         while self.segment.front().is_some_and(|f| f.0 <= t) {
             self.segment.pop_front();
         }
+        let range = if hi >= lo { hi - lo } else { 0.0 };
         let t_gate = t - self.shift_s;
+        // A step in the recording's first seconds is judged on the gate's first full
+        // window: the handling that opens a recording has not shown itself yet.
+        if !self.pending.is_empty() || self.first_full().is_some_and(|f| t_gate < f) {
+            self.pending.push_back((t, range));
+            return;
+        }
+        self.decide(t, range, t_gate, out);
+    }
+
+    /// Whether the step at `t` counts, judged on the gate's window before `t_gate`.
+    fn decide(&mut self, t: f64, range: f64, t_gate: f64, out: &mut Vec<Step>) {
         let handled = self.gate.handling(t_gate);
         if handled {
             // A handling episode lasts seconds: the steps right after a refused one are
@@ -567,7 +611,7 @@ impl StepDetector {
         out.push(Step {
             t: t - self.shift_s,
             frequency_hz,
-            acc_range: if hi >= lo { hi - lo } else { 0.0 },
+            acc_range: range,
             length_m: None,
             heading: None,
         });
@@ -730,6 +774,44 @@ mod tests {
 
     fn times(steps: &[Step]) -> Vec<f64> {
         steps.iter().map(|s| s.t).collect()
+    }
+
+    /// A recording that opens with a walk's one-axis swing and is waved from 0.8 s: the
+    /// first steps' own windows are mostly calm (no verdict of handling), but they are
+    /// judged on the gate's first full window (2 s), which holds the waving: none counts.
+    /// A walk from the first second keeps its first steps.
+    #[test]
+    fn the_first_steps_wait_for_the_gates_first_full_window() {
+        let tau = std::f64::consts::TAU;
+        let truth = steady(0.4, 20.0, 1.8);
+        let acc = walker(&truth, 21.0, 100.0, None, 5);
+        let run = |wave_from: f64| {
+            let mut gyro = Stream::xyz(SensorKind::Gyroscope);
+            for i in 0..21 * 100 {
+                let t = i as f64 / 100.0;
+                let w = if t >= wave_from {
+                    let (a, b) = ((tau * 0.9 * t).sin(), (tau * 1.3 * t).cos());
+                    [5.0 * a, 4.5 * b, 4.0 * (tau * 1.7 * t).sin()]
+                } else {
+                    [2.5 * (tau * 0.9 * t).sin(), 0.2, 0.1]
+                };
+                gyro.push(t, &w);
+            }
+            detect_with_gyro(&acc, Some(&gyro), &DetectorSettings::default()).unwrap()
+        };
+        let waved = run(0.8);
+        let early: Vec<f64> = waved.iter().filter(|s| s.t < 2.0).map(|s| s.t).collect();
+        assert!(
+            early.is_empty(),
+            "steps counted in the waving's first second: {early:?}"
+        );
+        let walked = run(f64::INFINITY);
+        let first = walked.iter().filter(|s| s.t < 2.0).count();
+        let truth_first = truth.iter().filter(|&&t| t < 2.0).count();
+        assert!(
+            first + 1 >= truth_first,
+            "{first} of {truth_first} steps in the walk's first 2 s"
+        );
     }
 
     /// 20 s of waving (the same impact rhythm as walking, the phone turned about changing

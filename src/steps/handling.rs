@@ -51,6 +51,15 @@
 //! (8617). pdr's simulated walks, whose |a| has no impacts, lose 40 of 7778, at the turns
 //! into doors.
 //!
+//! 29 of those 34 came in a recording's first 2.3 s, where the window before a step is
+//! shorter than 2 s: the handling that opens a recording had not shown itself yet. So the
+//! detector judges a step whose window would begin before the first gyroscope sample on the
+//! gate's first full window instead (the first 2 s; such steps wait until then, at most the
+//! window's length). IPIN: 34 → 12 false steps (at most 4 a logfile, T01 repetition 02,
+//! whose first 2 s have heel strikes); the real recordings keep every step (ILC 8617,
+//! sp-sw-har 1506; the Inria walks gain 3, NoDist Swinging 164 → 167, a hold no longer
+//! started in its first second), the magnetometer calibration recordings lose 4 of 20.
+//!
 //! Streaming with bounded memory: the rates, accelerations and band powers are summed in blocks of [`BLOCK_S`] on a fixed
 //! grid, the last [`KEEP_S`] kept; the window before a step is the whole blocks inside it,
 //! so the answer does not depend on how far the gyroscope has run ahead of the step.
