@@ -414,6 +414,7 @@ pub fn check_filter(s: &PfSettings) -> Result<()> {
         ("filter.mode_radius_m", s.mode_radius_m, 0.0, 100.0),
         ("filter.length_sd", s.length_sd, 0.0, 1.0),
         ("filter.heading_sd_deg", s.heading_sd_deg, 0.0, 180.0),
+        ("filter.turn_heading_sd", s.turn_heading_sd, 0.0, 10.0),
         ("filter.offset_sd_deg", s.offset_sd_deg, 0.0, 180.0),
         ("filter.offset_walk_deg", s.offset_walk_deg, 0.0, 90.0),
         ("filter.scale_sd", s.scale_sd, 0.0, 1.0),
@@ -561,6 +562,7 @@ mod tests {
                 "filter.particles",
             ),
             ("[filter]\nlength_sd = -0.1\n", "filter.length_sd"),
+            ("[filter]\nturn_heading_sd = -1\n", "filter.turn_heading_sd"),
             ("[attitude]\ngyro_noise = 1e9\n", "attitude.gyro_noise"),
             (
                 "[attitude]\ngyro_bias_switch = -0.1\n",

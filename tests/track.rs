@@ -126,10 +126,11 @@ fn particle_filter_on_the_floor_plans() {
     let pf = &v["pooled"]["filter"]["all"];
     let shs = &v["pooled"]["shs"]["all"];
     let sm = &v["pooled"]["smoothed"]["all"];
-    // Measured (seed 1): mean 2.92, median 1.96, p75 3.66 m; smoothed (the backward paths
-    // near the most probable path) 2.72, 1.86, 3.27 (SHS 4.61, 3.62, 6.16).
-    assert!(f(&pf["p75"]) <= 5.0, "{pf}");
-    assert!(f(&sm["p75"]) <= 5.0, "{sm}");
+    // Measured (seed 1): mean 2.61, median 1.87, p75 3.24 m; smoothed (the backward paths
+    // near the most probable path) 2.38, 1.73, 3.01 (SHS 4.63, 3.62, 6.18). Before the
+    // heading noise grew with the step's turn: 2.87 / 3.58 and 2.60 / 3.22.
+    assert!(f(&pf["p75"]) <= 4.0, "{pf}");
+    assert!(f(&sm["p75"]) <= 3.6, "{sm}");
     // Offline, with the whole walk known, the smoother beats the filter.
     assert!(
         f(&sm["p75"]) < f(&pf["p75"]) - 0.1,

@@ -44,6 +44,8 @@ pub(crate) enum Link {
     Step {
         length: f64,
         heading: f64,
+        /// The step's heading noise, rad (the forward model's for this step).
+        heading_sd: f64,
         walls: bool,
         climb: bool,
     },
@@ -289,11 +291,13 @@ impl History {
                     Link::Step {
                         length,
                         heading,
+                        heading_sd,
                         walls: check,
                         climb,
                     } => {
                         let s = upper.snaps[i];
                         let (sh, ch) = heading.sin_cos();
+                        let q = BackwardParams { heading_sd, ..q };
                         let lf = |j: usize| log_density(&s, &lower.snaps[j], length, (sh, ch), &q);
                         let mut j = (upper.parent.get(i).copied().unwrap_or(0) as usize)
                             .min(n_low.saturating_sub(1));

@@ -55,10 +55,12 @@ impl History {
                 Link::Step {
                     length,
                     heading,
+                    heading_sd,
                     walls: check,
                     climb,
                 } => {
                     let (sh, ch) = heading.sin_cos();
+                    let q = super::backward::BackwardParams { heading_sd, ..q };
                     // Beyond 6 sd of the step length the density is nil (e^-18): skipped
                     // before its logarithms and angles.
                     let reach = 1.0 + 6.0 * q.length_sd;

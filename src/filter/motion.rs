@@ -18,13 +18,22 @@ pub(crate) fn move_particles(
     s: &PfSettings,
     rng: &mut SmallRng,
     step: (f64, f64),
+    heading_sd: f64,
     walls: &[Collider<'_>],
     r: (f64, f64),
 ) -> Moments {
     // One plan (every walk but those through a building): the loop without the lookup.
     match walls {
-        [one] => move_with(particles, s, rng, step, |_| one, r),
-        _ => move_with(particles, s, rng, step, |l| &walls[l as usize], r),
+        [one] => move_with(particles, s, rng, step, heading_sd, |_| one, r),
+        _ => move_with(
+            particles,
+            s,
+            rng,
+            step,
+            heading_sd,
+            |l| &walls[l as usize],
+            r,
+        ),
     }
 }
 
@@ -34,11 +43,12 @@ fn move_with<'a, 'b: 'a>(
     s: &PfSettings,
     rng: &mut SmallRng,
     (length, heading): (f64, f64),
+    heading_sd: f64,
     walls: impl Fn(u16) -> &'a Collider<'b>,
     (rx, ry): (f64, f64),
 ) -> Moments {
     let len_noise = Normal::new(0.0, s.length_sd.max(1e-9)).expect("sd > 0");
-    let head_noise = Normal::new(0.0, s.heading_sd_deg.to_radians().max(1e-9)).expect("sd > 0");
+    let head_noise = Normal::new(0.0, heading_sd.max(1e-9)).expect("sd > 0");
     // The slow unknowns random-walk with uniform increments of the same sd (a random
     // walk's sum is Gaussian all the same, and a uniform draw costs a fifth of a
     // normal one in this loop).

@@ -44,8 +44,15 @@ pub struct PfSettings {
     pub start_radius_m: f64,
     /// Per-step length noise, fraction of the step.
     pub length_sd: f64,
-    /// Per-step heading noise, degrees.
+    /// Per-step heading noise, degrees (a straight step's; see `turn_heading_sd`).
     pub heading_sd_deg: f64,
+    /// Heading noise that grows with the step's measured turn: the step's sd is
+    /// `hypot(heading_sd_deg, turn_heading_sd · |turn|)`, the turn being the change of
+    /// the measured heading since the step before (0 = a constant sd). Where a walker
+    /// turns, the step's direction is the least sure (the phone turns ahead of or behind
+    /// the body, and the turn falls between two steps); a wider cloud there lets the walls
+    /// say where the turn was.
+    pub turn_heading_sd: f64,
     /// Initial spread of the heading offset, degrees.
     pub offset_sd_deg: f64,
     /// Random walk of the heading offset per step, degrees.
@@ -125,7 +132,12 @@ impl Default for PfSettings {
             // 2.85 / 2.79 / 2.77 m mean over seeds 1-6, 0.5: 2.78; the simulated walks
             // 2.39 / 2.31 / 2.21, 0.5: 2.04).
             length_sd: 0.5,
-            heading_sd_deg: 8.0,
+            // Turning steps noisier, straight ones a little less so (8 and a constant
+            // sd before): site1 seeds 1-6 filter 2.77 / 3.47 -> 2.62 / 3.25, smoothed
+            // 2.50 / 3.10 -> 2.36 / 2.94; the simulated walks 2.07 / 2.47 -> 1.89 / 2.37,
+            // 1.74 / 2.07 -> 1.56 / 1.96.
+            heading_sd_deg: 6.0,
+            turn_heading_sd: 0.8,
             offset_sd_deg: 10.0,
             offset_walk_deg: 1.0,
             // Narrow on purpose: wall kills favour particles with short steps (they reach
@@ -197,6 +209,8 @@ pub struct ParticleFilter {
     last: Estimate,
     /// Scratch: this step's weights for the lineage.
     prev_w: Vec<f64>,
+    /// The last step's measured heading (for the turn's heading noise).
+    prev_heading: Option<f64>,
     /// For each particle, its index in the lineage's last record.
     origin: Vec<u32>,
     lineage: Option<Lineage>,
@@ -324,6 +338,7 @@ impl ParticleFilter {
             wall_passes: 0,
             passes_in_a_row: 0,
             prev_w: Vec::with_capacity(settings.particles),
+            prev_heading: None,
             origin: Vec::with_capacity(settings.particles),
             lineage: match settings.smoother {
                 Smoother::Ancestry => Lineage::new(settings.smoothing),
@@ -608,9 +623,22 @@ impl ParticleFilter {
             self.hist_origin.clear();
             self.hist_origin.extend(0..self.particles.len() as u32);
         }
+        // A turning step's direction is less sure than a straight one's (the phone turns
+        // ahead of or behind the body): its heading noise grows with the measured turn.
+        let turn = self
+            .prev_heading
+            .map_or(0.0, |h| crate::math::wrap(heading - h).abs());
+        self.prev_heading = Some(heading);
+        let heading_sd = self
+            .s
+            .heading_sd_deg
+            .to_radians()
+            .hypot(self.s.turn_heading_sd * turn)
+            .max(1e-4);
         self.link = Link::Step {
             length,
             heading,
+            heading_sd,
             walls: true,
             climb: false,
         };
@@ -621,6 +649,7 @@ impl ParticleFilter {
             &self.s,
             &mut self.rng,
             (length, heading),
+            heading_sd,
             &walls,
             (rx, ry),
         );
@@ -947,6 +976,50 @@ mod tests {
         assert!((4.0..6.0).contains(&e.x), "estimate x = {}", e.x);
         assert!((e.y - 32.5).abs() < 4.0, "estimate y = {}", e.y);
         assert_eq!(pf.recoveries(), 0);
+    }
+
+    /// On an open floor, a step that turns 90° spreads the cloud sideways by its heading
+    /// noise hypot(6°, 0.8 · 90°) = 72°; a straight step by 6°; with `turn_heading_sd` 0
+    /// both by 6°. The backward link keeps the step's own sd.
+    #[test]
+    fn a_turning_step_has_the_wider_heading_noise() {
+        let g = Grid::new(400, 400, 0.25);
+        // The cloud's spread across a step of 1 m at `turn_deg` (azimuth), after a first
+        // step north.
+        let across = |s: PfSettings, turn_deg: f64| {
+            let mut pf = ParticleFilter::new(s, [50.0, 50.0], &g).unwrap();
+            pf.step(1e-6, 0.0, &g);
+            let before: Vec<(f64, f64)> = pf.particles().iter().map(|p| (p.x, p.y)).collect();
+            let h = turn_deg.to_radians();
+            pf.step(1.0, h, &g);
+            let Link::Step { heading_sd, .. } = pf.link else {
+                panic!("a step's link");
+            };
+            let d: Vec<f64> = pf
+                .particles()
+                .iter()
+                .zip(&before)
+                .map(|(p, b)| (p.x - b.0) * h.cos() - (p.y - b.1) * h.sin())
+                .collect();
+            let n = d.len() as f64;
+            let mean = d.iter().sum::<f64>() / n;
+            let sd = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+            (sd, heading_sd.to_degrees())
+        };
+        let (straight, sd0) = across(PfSettings::default(), 0.0);
+        let (turned, sd90) = across(PfSettings::default(), 90.0);
+        assert!(
+            (sd0 - 6.0).abs() < 1e-9 && (sd90 - 72.25).abs() < 0.1,
+            "{sd0} {sd90}"
+        );
+        // The sideways spread: the length times the heading noise and the offset's 10°.
+        assert!(straight < 0.3 && turned > 0.6, "{straight} {turned}");
+        let flat = PfSettings {
+            turn_heading_sd: 0.0,
+            ..PfSettings::default()
+        };
+        let (_, sd_flat) = across(flat, 90.0);
+        assert!((sd_flat - 6.0).abs() < 1e-9);
     }
 
     #[test]
