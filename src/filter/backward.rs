@@ -77,7 +77,6 @@ pub(crate) struct BackwardParams {
     pub paths: usize,
     pub moves: usize,
     pub length_sd: f64,
-    pub heading_sd: f64,
     /// The offset's and scale's random walk per step (sd), already widened.
     pub offset_sd: f64,
     pub scale_sd: f64,
@@ -297,8 +296,9 @@ impl History {
                     } => {
                         let s = upper.snaps[i];
                         let (sh, ch) = heading.sin_cos();
-                        let q = BackwardParams { heading_sd, ..q };
-                        let lf = |j: usize| log_density(&s, &lower.snaps[j], length, (sh, ch), &q);
+                        let lf = |j: usize| {
+                            log_density(&s, &lower.snaps[j], length, (sh, ch), heading_sd, &q)
+                        };
                         let mut j = (upper.parent.get(i).copied().unwrap_or(0) as usize)
                             .min(n_low.saturating_sub(1));
                         let mut fj = lf(j);
@@ -363,12 +363,14 @@ fn draw(cum: &[f64], rng: &mut SmallRng) -> usize {
 }
 
 /// log f(s | q): the motion model's transition density from `q` to `s` for a measured step
-/// of `length` at the heading with sine and cosine `(sh, ch)` (see the module's formula).
+/// of `length` at the heading with sine and cosine `(sh, ch)` and heading noise
+/// `heading_sd` (rad, the step's own; see the module's formula).
 pub(super) fn log_density(
     s: &Snap,
     q: &Snap,
     length: f64,
     (sh, ch): (f64, f64),
+    heading_sd: f64,
     p: &BackwardParams,
 ) -> f64 {
     let (so, co) = (q.sin_off as f64, q.cos_off as f64);
@@ -384,7 +386,7 @@ pub(super) fn log_density(
     let cross = dx * ct - dy * st;
     let da = cross.atan2(along);
     let dl = (r / lambda - 1.0) / p.length_sd;
-    let dh = da / p.heading_sd;
+    let dh = da / heading_sd;
     // The offset's change by its sine (the walk is small), the scale's directly.
     let d_off = (s.sin_off * q.cos_off - s.cos_off * q.sin_off) as f64 / p.offset_sd;
     let q_sc = q.scale as f64;

@@ -60,7 +60,6 @@ impl History {
                     climb,
                 } => {
                     let (sh, ch) = heading.sin_cos();
-                    let q = super::backward::BackwardParams { heading_sd, ..q };
                     // Beyond 6 sd of the step length the density is nil (e^-18): skipped
                     // before its logarithms and angles.
                     let reach = 1.0 + 6.0 * q.length_sd;
@@ -80,7 +79,8 @@ impl History {
                             if dx * dx + dy * dy > lambda * lambda {
                                 continue;
                             }
-                            let v = delta[l] + log_density(&s, &from, length, (sh, ch), &q);
+                            let v =
+                                delta[l] + log_density(&s, &from, length, (sh, ch), heading_sd, &q);
                             if v > f64::NEG_INFINITY {
                                 scores.push((v, l as u32));
                             }

@@ -268,7 +268,6 @@ fn backward_params(s: &PfSettings) -> BackwardParams {
         paths: s.backward_paths.max(1),
         moves: s.backward_moves,
         length_sd: s.length_sd.max(1e-3),
-        heading_sd: s.heading_sd_deg.to_radians().max(1e-4),
         offset_sd: (s.offset_walk_deg.to_radians() * widen).max(1e-4),
         scale_sd: (s.scale_walk * widen).max(1e-5),
         scale_revert: s.scale_revert.clamp(0.0, 1.0),
