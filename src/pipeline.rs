@@ -120,8 +120,21 @@ pub(crate) fn bias_note(tracker: &Tracker) -> Option<String> {
     })
 }
 
-pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
+/// [`setup_for`] a recording read whole: with `attitude.smooth_heading` (and pdr's filter
+/// as the heading source) the tracker is given the attitude smoothed over the recording
+/// ([`attitude::smooth`]); its own filter still runs, for its statistics.
+pub fn setup_whole(rec: &Recording, o: &Options) -> Result<TrackerSetup> {
     let mut setup = setup_for(rec, o);
+    if o.settings.attitude.smooth_heading && o.settings.heading.source == HeadingSource::Ekf {
+        let inputs = attitude::run::inputs(rec, &o.calibs)?;
+        let track = attitude::smooth::estimate_smoothed(&inputs, &o.settings.attitude)?;
+        setup.attitude_track = Some(Arc::new(track));
+    }
+    Ok(setup)
+}
+
+pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadings> {
+    let mut setup = setup_whole(rec, o)?;
     setup.attitude_updates = true;
     let mut tracker = Tracker::new(setup)?;
     let (updates, notes) = replay(rec, o, &mut tracker)?;
@@ -145,6 +158,9 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
     }
     Ok(out)
 }
+
+/// What [`steps_and_headings_streamed`] notes when the settings ask for a smoothed heading.
+pub const STREAMED_HEADING_NOTE: &str = "heading: the attitude filter's forward estimate (a recording read as it streams cannot be smoothed backward; attitude.smooth_heading)";
 
 /// [`steps_and_headings`] over a recording read as it streams ([`crate::io::stream`]), in
 /// memory that does not grow with it: the accelerometer, gyroscope and magnetometer samples
@@ -196,7 +212,10 @@ pub fn steps_and_headings_streamed(
     take(tracker.finish()?, &mut steps);
     streamed.rec.devices[0].streams.extend(kept.into_streams());
     // The notes say which streams the attitude used, as the batch path's do.
-    let notes = attitude::run::select(&streamed.rec, &o.calibs)?.notes;
+    let mut notes = attitude::run::select(&streamed.rec, &o.calibs)?.notes;
+    if o.settings.attitude.smooth_heading && kinds.contains(&SensorKind::Magnetometer) {
+        notes.push(STREAMED_HEADING_NOTE.into());
+    }
     Ok(StepsAndHeadings {
         steps,
         notes,

@@ -133,6 +133,10 @@ pub struct TrackerSetup {
     /// The floor the walk starts on: every pose then carries a floor (0 when pressure
     /// samples come without one).
     pub start_floor: Option<i32>,
+    /// An attitude per gyroscope sample computed beforehand (the offline smoother,
+    /// [`crate::attitude::smooth`]): given instead of the attitude filter's at the samples
+    /// it covers (magnetic north, as the filter's).
+    pub attitude_track: Option<Arc<crate::attitude::AttitudeTrack>>,
 }
 
 /// Sensors in the order the attitude filter takes samples of equal time.
@@ -157,6 +161,8 @@ pub struct Tracker {
     detector: StepDetector,
     length: StepLength,
     attitude: Option<attitude::run::Filter>,
+    /// The next sample of `setup.attitude_track` to give.
+    track_cursor: usize,
     q: Option<UnitQuaternion<f64>>,
     headings: HeadingEstimator,
     /// Steps before the first heading: the walk's start waits for it.
@@ -221,6 +227,7 @@ impl Tracker {
             detector,
             length,
             attitude,
+            track_cursor: 0,
             q: None,
             headings,
             waiting: Vec::new(),
@@ -437,7 +444,17 @@ impl Tracker {
             GYRO => {
                 if let Some(f) = &mut self.attitude {
                     f.gyro(t, x);
-                    if let Some(q) = f.attitude() {
+                    let q = match &self.setup.attitude_track {
+                        Some(track) => {
+                            let c = &mut self.track_cursor;
+                            while track.t.get(*c).is_some_and(|&tt| tt < t) {
+                                *c += 1;
+                            }
+                            (track.t.get(*c) == Some(&t)).then(|| track.q[*c])
+                        }
+                        None => f.attitude(),
+                    };
+                    if let Some(q) = q {
                         self.set_attitude(t, self.north * q, out);
                     }
                 }

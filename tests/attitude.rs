@@ -42,7 +42,7 @@ fn calibrate_in(root: &Path, set: &str, dir: &Path) -> String {
 fn ekf_against_motion_capture() {
     let dir = tempfile::tempdir().unwrap();
     // The benchmark pairs NoDist walks with calibration set d1 and Dist walks with d2.
-    for (dist, set, floor) in [("NoDist", "d1", 6.0), ("Dist", "d2", 15.0)] {
+    for (dist, set, floor) in [("NoDist", "d1", 4.0), ("Dist", "d2", 10.0)] {
         let calib = calibrate(set, dir.path());
         let walks: Vec<String> = ["Texting", "Swinging", "FrontPocket"]
             .iter()
@@ -67,7 +67,8 @@ fn ekf_against_motion_capture() {
         assert_eq!(r.code, 0, "{}", r.stderr);
         let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
         let mean = f(&v["summary"]["pdr_mean_angle_deg"]);
-        // Measured: 2.4° (NoDist), 8.4° (Dist).
+        // Measured: 2.09° (NoDist), 6.26° (Dist) with the heading smoothed backward; the
+        // forward filter 2.37° and 8.41°.
         assert!(mean <= floor, "{dist}: mean angle error {mean}°");
         for rec in v["recordings"].as_array().unwrap() {
             let ours = f(&rec["pdr"]["angle_deg"]["mean"]);
@@ -299,12 +300,14 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
 }
 
 /// The bias-injection test: 0.05 rad/s added to every axis of the six Senslogs
-/// walks' gyroscope. With the bias state (`--attitude-preset uncalibrated`) the mean angle
-/// error rises by under 1° over the clean run (measured 7.43° clean → 7.34° biased over the
-/// six walks); so it does with the default, which runs the bias state alongside and takes
-/// its attitude once it has found a bias over `gyro_bias_switch` (7.29° → 7.85°: the first
-/// 10-15 s of each walk are the filter's without); without that second filter (which
-/// learns the bias only at rest and while standing) it is a failure (7.29° → 35.1°).
+/// walks' gyroscope. The filters run forward (`smooth_heading` off) unless said. With the
+/// bias state (`--attitude-preset uncalibrated`) the mean angle error rises by under 1° over
+/// the clean run (measured 7.43° clean → 7.34° biased over the six walks); so it does with
+/// the default filter, which runs the bias state alongside and takes its attitude once it
+/// has found a bias over `gyro_bias_switch` (7.29° → 7.85°: the first 10-15 s of each walk
+/// are the filter's without); without that second filter (which learns the bias only at
+/// rest and while standing) it is a failure (7.29° → 35.1°). The default settings, which
+/// smooth the heading backward too: 4.70° → 5.57°.
 #[test]
 #[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn an_injected_gyroscope_bias_is_learnt_by_the_default_filter() {
@@ -345,7 +348,11 @@ fn an_injected_gyroscope_bias_is_learnt_by_the_default_filter() {
             .collect();
         errs.iter().sum::<f64>() / errs.len() as f64
     };
-    let state = pdr::attitude::EkfSettings::preset("uncalibrated").unwrap();
+    let forward = |s: pdr::attitude::EkfSettings| pdr::attitude::EkfSettings {
+        smooth_heading: false,
+        ..s
+    };
+    let state = forward(pdr::attitude::EkfSettings::preset("uncalibrated").unwrap());
     let (clean, biased) = (mean(state.clone(), 0.0), mean(state, 0.05));
     assert!(
         biased - clean < 1.0,
@@ -353,26 +360,37 @@ fn an_injected_gyroscope_bias_is_learnt_by_the_default_filter() {
     );
     assert!(clean < 8.0, "clean with the bias state: {clean:.2}°");
     // The whole accelerometer gain teaches the bias the walker's accelerations.
-    let whole = pdr::attitude::EkfSettings {
+    let whole = forward(pdr::attitude::EkfSettings {
         gyro_bias_acc_gain: 1.0,
         ..pdr::attitude::EkfSettings::uncalibrated()
-    };
+    });
     let whole_biased = mean(whole, 0.05);
     assert!(
         whole_biased > biased,
         "the whole gain {whole_biased:.2}° against {biased:.2}°"
     );
-    let default = pdr::attitude::EkfSettings::default();
+    let default = forward(pdr::attitude::EkfSettings::default());
     let (clean, biased) = (mean(default.clone(), 0.0), mean(default, 0.05));
     assert!(
         biased - clean < 1.0,
-        "the default: {clean:.2}° → {biased:.2}°"
+        "the default filter: {clean:.2}° → {biased:.2}°"
     );
-    assert!(clean < 7.5, "the default, clean: {clean:.2}°");
-    let single = pdr::attitude::EkfSettings {
+    assert!(clean < 7.5, "the default filter, clean: {clean:.2}°");
+    let smoothed = pdr::attitude::EkfSettings::default();
+    let (s_clean, s_biased) = (mean(smoothed.clone(), 0.0), mean(smoothed, 0.05));
+    assert!(
+        s_biased - s_clean < 1.0,
+        "the default settings: {s_clean:.2}° → {s_biased:.2}°"
+    );
+    // The backward pass takes a third off the forward filter's error.
+    assert!(
+        s_clean < clean - 1.5,
+        "smoothed {s_clean:.2}° against forward {clean:.2}°"
+    );
+    let single = forward(pdr::attitude::EkfSettings {
         gyro_bias_switch: 0.0,
         ..Default::default()
-    };
+    });
     let (clean, biased) = (mean(single.clone(), 0.0), mean(single, 0.05));
     assert!(
         biased - clean > 10.0,

@@ -542,9 +542,10 @@ fn track_plots_without_a_map_too() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let plot = std::fs::read_to_string(&svg).unwrap();
-    // Measured: 1.55 m at the 40 later motion-capture positions (1.62 m with a 1.75 m walker).
+    // Measured: 1.38 m at the 40 later motion-capture positions (the forward heading alone
+    // 1.55 m; 1.62 m with a 1.75 m walker).
     assert!(
-        plot.contains("on a blank metric grid: mean error step-and-heading 1.55 m at 40 waypoints"),
+        plot.contains("on a blank metric grid: mean error step-and-heading 1.38 m at 40 waypoints"),
         "{}",
         &plot[..plot.len().min(400)]
     );

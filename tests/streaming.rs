@@ -48,6 +48,11 @@ fn streaming_writes_what_the_batch_path_writes() {
     let office = dir.path().join("office");
     let o = office.to_str().unwrap();
     run(&["simulate", "--minutes", "3", "--seed", "5", "-o", o]);
+    // A smoothed heading needs the recording whole: the forward filter's streams.
+    let fwd = dir.path().join("forward.toml");
+    std::fs::write(&fwd, "[attitude]\nsmooth_heading = false\n").unwrap();
+    let fwd_att = dir.path().join("forward-attitude.toml");
+    std::fs::write(&fwd_att, "smooth_heading = false\n").unwrap();
     for cmd in [
         &["track", o, "--map", "auto", "--smooth", "off"][..],
         &["track", o, "--map", "auto", "--smooth", "4"][..],
@@ -79,6 +84,11 @@ fn streaming_writes_what_the_batch_path_writes() {
                 .join(format!("{}-{}-{batch}.csv", cmd[0], cmd.len()));
             let mut a: Vec<&str> = if batch { BATCH.to_vec() } else { vec![] };
             a.extend_from_slice(cmd);
+            match cmd[0] {
+                "track" => a.extend(["--settings", fwd.to_str().unwrap()]),
+                "attitude" => a.extend(["--attitude-settings", fwd_att.to_str().unwrap()]),
+                _ => {}
+            }
             a.extend(["-o", o.to_str().unwrap()]);
             let r = run(&a);
             (std::fs::read_to_string(&o).unwrap(), r.stderr)

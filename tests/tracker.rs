@@ -1,6 +1,7 @@
 //! The streaming tracker against the batch pipeline on real recordings: the same steps
 //! (lengths, headings) and the same poses, to 1e-9, whatever order the sensors' samples
-//! arrive in.
+//! arrive in; with the heading smoothed over the recording (the batch default) and with the
+//! forward filter alone.
 
 mod common;
 
@@ -99,14 +100,15 @@ fn push_scrambled(rec: &pdr::Recording, o: &Options, tr: &mut Tracker) -> Vec<Up
     out
 }
 
-fn check(trace: &Path, floor: &Path) {
+/// `o`: the default options (the heading smoothed over the recording, given to the tracker
+/// by [`pipeline::setup_whole`]) or the forward filter's (what an app's tracker has).
+fn check(trace: &Path, floor: &Path, o: &Options) {
     let rec = pdr::io::read(trace, None).unwrap();
-    let o = Options::default();
     let name = rec.name.clone();
 
     // Steps: the batch pipeline (a loop over the tracker) equals the batch functions.
-    let sh = pipeline::steps_and_headings(&rec, &o).unwrap();
-    let reference = reference_steps(&rec, &o);
+    let sh = pipeline::steps_and_headings(&rec, o).unwrap();
+    let reference = reference_steps(&rec, o);
     assert!(reference.len() > 10, "{name}: {} steps", reference.len());
     assert_eq!(sh.steps.len(), reference.len(), "{name}: step count");
     for (s, r) in sh.steps.iter().zip(&reference) {
@@ -143,7 +145,7 @@ fn check(trace: &Path, floor: &Path) {
             building: None,
         })
         .unwrap();
-    let mut setup = pipeline::setup_for(&rec, &o);
+    let mut setup = pipeline::setup_whole(&rec, o).unwrap();
     setup.start = Some(start);
     setup.options.settings.filter = pf.clone();
     setup.map = Some(MapSetup {
@@ -152,7 +154,7 @@ fn check(trace: &Path, floor: &Path) {
         building: None,
     });
     let mut tr = Tracker::new(setup).unwrap();
-    let updates = push_scrambled(&rec, &o, &mut tr);
+    let updates = push_scrambled(&rec, o, &mut tr);
     let pick = |f: fn(&Update) -> Option<pdr::Pose>| -> Vec<pdr::Pose> {
         updates.iter().filter_map(f).collect()
     };
@@ -188,7 +190,11 @@ fn streaming_equals_batch_on_the_fixture_traces() {
         ("F4", "5ddb656fc5b77e0006b1792e"),
     ] {
         let dir = site.join(floor);
-        check(&dir.join(format!("path_data_files/{trace}.txt.gz")), &dir);
+        let trace = dir.join(format!("path_data_files/{trace}.txt.gz"));
+        let mut o = Options::default();
+        check(&trace, &dir, &o);
+        o.settings.attitude.smooth_heading = false;
+        check(&trace, &dir, &o);
     }
 }
 
@@ -206,7 +212,7 @@ fn streaming_equals_batch_on_every_ilc_site1_trace() {
         traces.sort();
         // Every third trace keeps this under a minute in debug builds.
         for t in traces.iter().step_by(3) {
-            check(t, &dir);
+            check(t, &dir, &Options::default());
             n += 1;
         }
     }

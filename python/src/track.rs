@@ -361,6 +361,8 @@ impl Tracker {
             snapshot,
             six_axis,
             start_floor,
+            // Streaming: the forward filter's heading (nothing to smooth it with yet).
+            attitude_track: None,
         };
         Ok(Tracker {
             t: tracker::Tracker::new(setup).or_py()?,

@@ -122,6 +122,13 @@ pub struct EkfSettings {
     /// taught), learnt to an sd of a quarter of it; back to the filter without once it is
     /// under half. 0: no second filter.
     pub gyro_bias_switch: f64,
+    /// Batch runs (the recording read whole) smooth the heading: the filter also runs
+    /// backward in time and the two headings are combined by their variances
+    /// ([`super::smooth`]; deviation filter with a magnetometer only). The streaming
+    /// tracker and `pdr live` cannot look ahead and give the forward filter's; `pdr track`
+    /// and `pdr attitude` read the recording whole while this is on (false: they stream
+    /// in bounded memory).
+    pub smooth_heading: bool,
 }
 
 impl Default for EkfSettings {
@@ -158,6 +165,7 @@ impl Default for EkfSettings {
             gyro_bias_walk: 0.0,
             gyro_bias_acc_gain: 0.3,
             gyro_bias_switch: 0.06,
+            smooth_heading: true,
         }
     }
 }
@@ -192,6 +200,8 @@ impl EkfSettings {
             gyro_bias_walk: 0.0,
             gyro_bias_acc_gain: 1.0,
             gyro_bias_switch: 0.06,
+            // The thesis's filter runs forward only.
+            smooth_heading: false,
         }
     }
 

@@ -115,6 +115,31 @@ impl DeviationEkf {
         self.core.stats
     }
 
+    /// The variance of the heading given (rad²): `P`'s earth-z term, of the bias-learning
+    /// filter while its attitude is the one given.
+    pub fn heading_var(&self) -> f64 {
+        match &self.learner {
+            Some(l) if self.switched => l.heading_var(),
+            _ => self.p[(2, 2)],
+        }
+    }
+
+    /// The whole gyroscope bias the given attitude assumes (rad/s, body axes): what rest
+    /// and standing taught plus the bias state's estimate.
+    pub fn total_gyro_bias(&self) -> Vector3<f64> {
+        match &self.learner {
+            Some(l) if self.switched => l.total_gyro_bias(),
+            _ => {
+                self.core.bias
+                    + if self.bias_state {
+                        self.b
+                    } else {
+                        Vector3::zeros()
+                    }
+            }
+        }
+    }
+
     /// With a bias state: its estimate (rad/s, body axes, beyond the bias learnt at rest)
     /// and its sd per axis.
     pub fn gyro_bias(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {

@@ -16,6 +16,7 @@ pub(crate) mod quat;
 pub mod run;
 #[cfg(feature = "sdp")]
 pub mod sdp;
+pub mod smooth;
 mod standing_bias;
 
 pub use calibration::Calibration;

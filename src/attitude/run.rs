@@ -228,6 +228,21 @@ impl Filter {
             Filter::Deviation(f) => f.attitude(),
         }
     }
+    /// The heading's variance (rad²) where the filter has it as one number (the deviation
+    /// filter's earth-z term).
+    pub fn heading_var(&self) -> Option<f64> {
+        match self {
+            Filter::Quaternion(_) => None,
+            Filter::Deviation(f) => Some(f.heading_var()),
+        }
+    }
+    /// The gyroscope bias the attitude assumes, where the filter learns one.
+    pub fn total_gyro_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+        match self {
+            Filter::Quaternion(_) => None,
+            Filter::Deviation(f) => Some(f.total_gyro_bias()),
+        }
+    }
     pub fn stats(&self) -> EkfStats {
         match self {
             Filter::Quaternion(f) => f.stats(),
@@ -236,48 +251,21 @@ impl Filter {
     }
 }
 
-/// Runs the filter over the merged streams (batch mode is this loop over the stream).
+/// The attitude per gyroscope sample over a recording read whole: with
+/// `smooth_heading` the forward and backward passes' heading combined
+/// ([`super::smooth::estimate_smoothed`]), else the filter's ([`forward`]).
 pub fn estimate(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
-    let mut ekf = Filter::new(settings)?;
-    if inputs.mag.is_empty() {
-        ekf.six_axis();
+    if settings.smooth_heading {
+        super::smooth::estimate_smoothed(inputs, settings)
+    } else {
+        forward(inputs, settings)
     }
-    let (g, a, m) = (&inputs.gyro, &inputs.acc, &inputs.mag);
-    let (mut ig, mut ia, mut im) = (0, 0, 0);
-    let mut out = AttitudeTrack {
-        t: Vec::with_capacity(g.len()),
-        q: Vec::with_capacity(g.len()),
-        stats: EkfStats::default(),
-    };
-    let row3 = |s: &Stream, i: usize| {
-        let r = s.row(i);
-        [r[0], r[1], r[2]]
-    };
-    loop {
-        let tg = g.t.get(ig).copied().unwrap_or(f64::INFINITY);
-        let ta = a.t.get(ia).copied().unwrap_or(f64::INFINITY);
-        let tm = m.t.get(im).copied().unwrap_or(f64::INFINITY);
-        if tg.is_infinite() && ta.is_infinite() && tm.is_infinite() {
-            break;
-        }
-        // In time order; at equal times the time update first.
-        if tg <= ta && tg <= tm {
-            ekf.gyro(tg, row3(g, ig));
-            ig += 1;
-            if let Some(q) = ekf.attitude() {
-                out.t.push(tg);
-                out.q.push(q);
-            }
-        } else if ta <= tm {
-            ekf.acc(ta, row3(a, ia));
-            ia += 1;
-        } else {
-            ekf.mag(tm, row3(m, im));
-            im += 1;
-        }
-    }
-    out.stats = ekf.stats();
-    Ok(out)
+}
+
+/// Runs the filter over the merged streams (batch mode is this loop over the stream): the
+/// attitude after each gyroscope sample once the filter has started.
+pub fn forward(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
+    Ok(super::smooth::pass(inputs, settings, None)?.track(&inputs.gyro.t))
 }
 
 /// The attitude of a recording read as it streams ([`crate::io::stream`]), in memory that

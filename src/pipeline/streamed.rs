@@ -252,7 +252,7 @@ pub fn track_each(
     });
     let filter = tracker.filter_summary();
     let bias = super::bias_note(&tracker);
-    let notes = run_notes(&super::RunNotes {
+    let mut notes = run_notes(&super::RunNotes {
         declination: declination.as_deref(),
         attitude: bias.as_deref(),
         relative_heading: tracker.relative_heading(),
@@ -264,6 +264,9 @@ pub fn track_each(
         filter: filter.as_ref(),
         floors: floor_track.as_ref(),
     });
+    if options.settings.attitude.smooth_heading && kinds.contains(&SensorKind::Magnetometer) {
+        notes.push(super::STREAMED_HEADING_NOTE.into());
+    }
     streamed.rec.devices[0].streams.extend(kept.into_streams());
     // A sensor with columns but no samples fails here, as on the whole-recording path.
     crate::attitude::run::select(&streamed.rec, &options.calibs)?;

@@ -164,8 +164,10 @@ fn go(a: Args) -> pdr::Result<()> {
             }
         );
     };
-    // Without resampling the attitude streams: rows written as the filter makes them.
+    // Without resampling or smoothing the attitude streams: rows written as the filter
+    // makes them.
     if a.rate.is_none()
+        && !settings.smooth_heading
         && let Some(mut streamed) = crate::common::open_samples(
             &a.path,
             a.format.0,

@@ -41,13 +41,14 @@ pub fn run(a: Args) -> u8 {
 fn go(a: Args) -> pdr::Result<()> {
     let format = OutputFormat::resolve(a.output_format, a.output.as_deref())?;
     let mut job = a.opts.job(pdr::filter::Smoothing::Off)?;
-    // Without events, a plot or whole-walk smoothing the recording streams where its format
+    // Without events, a plot, whole-walk smoothing or a smoothed heading the recording streams where its format
     // can: each pose is written when it is final (flat memory), or through a building, with
     // a start time or to GeoJSON, at the end (memory that grows with the steps).
     let streamed = if a.opts.events.is_none()
         && a.plot.is_none()
         && job.options.settings.filter.smoothing != pdr::filter::Smoothing::All
         && job.options.settings.heading.source == pipeline::HeadingSource::Ekf
+        && !job.options.settings.attitude.smooth_heading
     {
         crate::common::open_samples(
             &a.path,
