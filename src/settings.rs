@@ -304,6 +304,12 @@ pub fn check_steps(s: &DetectorSettings) -> Result<()> {
         ("steps.burst_steps", s.burst_steps as f64, 0.0, 100.0),
         ("steps.burst_ratio", s.burst_ratio, 1.0, 10.0),
         ("steps.handling_window_s", s.handling_window_s, 0.2, 10.0),
+        (
+            "steps.handling_first_look_s",
+            s.handling_first_look_s,
+            0.0,
+            10.0,
+        ),
         ("steps.handling_rate2", s.handling_rate2, 0.0, 50.0),
         ("steps.handling_rate3", s.handling_rate3, 0.0, 50.0),
         (

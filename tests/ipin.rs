@@ -130,10 +130,11 @@ fn the_ipin_trials_read_and_evaluate() {
 
 /// The handling phase: every logfile opens with ~35 s of figure-eight calibration waving,
 /// then standing, before the first POSI. The handling gate keeps most of its peaks from
-/// counting as steps (measured: 959 ungated → 12 over the 25 logfiles, at most 4 a
+/// counting as steps (measured: 959 ungated → 5 over the 25 logfiles, at most 2 a
 /// logfile; the rate tests alone 371, with the smooth test 148, with the holds 75, with
-/// the yaw test 34, with the first steps judged on the first full window 12); the walks
-/// after the first POSI lose none: 3826 steps either way.
+/// the yaw test 34, with the first steps judged on the first full window 12, and on the
+/// window a second later too 5); the walks after the first POSI lose none: 3826 steps
+/// either way. Issue 13 asks for at most 3 a logfile.
 #[test]
 #[ignore = "needs the data sets: ../shared/data/ipin2023"]
 fn the_calibration_waving_is_mostly_not_steps() {
@@ -170,7 +171,7 @@ fn the_calibration_waving_is_mostly_not_steps() {
         before[1]
     );
     assert!(
-        before[0] <= paths.len() && (before[0] as f64) < 0.03 * before[1] as f64 && most <= 5,
+        before[0] <= paths.len() / 2 && (before[0] as f64) < 0.02 * before[1] as f64 && most <= 3,
         "gated {} of {} steps before the walks, {most} in one logfile",
         before[0],
         before[1]

@@ -108,6 +108,10 @@ pub struct DetectorSettings {
     /// measured, s. A step in a recording's first window is judged on the first full one
     /// (it waits until then).
     pub handling_window_s: f64,
+    /// Handling gate: those first steps count only if the window ending this much after
+    /// the first full one passes too, s (they wait until then; 0 = the first full window
+    /// alone).
+    pub handling_first_look_s: f64,
     /// Handling gate: a step does not count when the RMS rotation rate about the second
     /// principal axis over the window exceeds this, rad/s (waving turns the phone about
     /// changing axes, walking about one; 0 = off).
@@ -179,6 +183,9 @@ impl Default for DetectorSettings {
             handling_hold_s: 6.0,
             handling_smooth_hold_s: 2.0,
             handling_hold_rate3: 0.3,
+            // IPIN: 12 -> 5 false steps before the walks (at most 2 a logfile); no walk
+            // step lost (ILC, sp-sw-har, Inria, Oxford, SLE, the simulated walks).
+            handling_first_look_s: 1.0,
             ..Self::thesis()
         }
     }
@@ -215,6 +222,7 @@ impl DetectorSettings {
             burst_ratio: 1.2,
             walk_lookahead: false,
             handling_window_s: 2.0,
+            handling_first_look_s: 0.0,
             handling_rate2: 0.0,
             handling_rate3: 0.0,
             handling_smooth_rate3: 0.0,
@@ -467,10 +475,18 @@ impl StepDetector {
         let Some(full) = self.first_full() else {
             return;
         };
-        if now < full {
+        let look = self.s.handling_first_look_s;
+        if now < full + look {
             return;
         }
+        // The window a little later must pass too: a recording opens with the phone picked
+        // up, the app started, a calibration begun, and the first window may not show it.
+        let later = look > 0.0 && self.gate.handling(full + look);
         while let Some((t, range)) = self.pending.pop_front() {
+            if later {
+                self.handled += 1;
+                continue;
+            }
             self.decide(t, range, (t - self.shift_s).max(full), out);
         }
     }
@@ -811,6 +827,43 @@ mod tests {
         assert!(
             first + 1 >= truth_first,
             "{first} of {truth_first} steps in the walk's first 2 s"
+        );
+    }
+
+    /// A recording whose first 2.2 s look like a walk (a leg's swing about one axis), then
+    /// waving: the first steps wait for the window a second after the first full one
+    /// (`handling_first_look_s`), which sees the waving, and do not count; judged on the
+    /// first full window alone they would.
+    #[test]
+    fn the_first_steps_wait_for_a_second_look() {
+        let tau = std::f64::consts::TAU;
+        let truth = steady(0.4, 20.0, 1.8);
+        let acc = walker(&truth, 21.0, 100.0, None, 5);
+        let mut gyro = Stream::xyz(SensorKind::Gyroscope);
+        for i in 0..21 * 100 {
+            let t = i as f64 / 100.0;
+            let w = if t >= 2.2 {
+                let (a, b) = ((tau * 0.9 * t).sin(), (tau * 1.3 * t).cos());
+                [5.0 * a, 4.5 * b, 4.0 * (tau * 1.7 * t).sin()]
+            } else {
+                [2.5 * (tau * 0.9 * t).sin(), 0.2, 0.1]
+            };
+            gyro.push(t, &w);
+        }
+        let early = |s: &DetectorSettings| {
+            let steps = detect_with_gyro(&acc, Some(&gyro), s).unwrap();
+            steps.iter().filter(|s| s.t < 2.2).count()
+        };
+        let s = DetectorSettings::default();
+        assert_eq!(early(&s), 0, "steps before the waving counted");
+        let once = DetectorSettings {
+            handling_first_look_s: 0.0,
+            ..s
+        };
+        assert!(
+            early(&once) >= 2,
+            "the first full window alone: {}",
+            early(&once)
         );
     }
 

@@ -59,6 +59,9 @@
 //! whose first 2 s have heel strikes); the real recordings keep every step (ILC 8617,
 //! sp-sw-har 1506; the Inria walks gain 3, NoDist Swinging 164 → 167, a hold no longer
 //! started in its first second), the magnetometer calibration recordings lose 4 of 20.
+//! Those first steps must also pass the window a second after the first full one (the
+//! detector's `handling_first_look_s`; T01 repetition 02's first 2 s look like walking, the
+//! waving follows): 12 → 5, at most 2 a logfile, no real step lost.
 //!
 //! Streaming with bounded memory: the rates, accelerations and band powers are summed in blocks of [`BLOCK_S`] on a fixed
 //! grid, the last [`KEEP_S`] kept; the window before a step is the whole blocks inside it,
