@@ -126,8 +126,9 @@ pub struct EkfSettings {
     /// backward in time and the two headings are combined by their variances
     /// ([`super::smooth`]; deviation filter with a magnetometer only). The streaming
     /// tracker and `pdr live` cannot look ahead and give the forward filter's; `pdr track`
-    /// and `pdr attitude` read the recording whole while this is on (false: they stream
-    /// in bounded memory).
+    /// and `pdr attitude` read the recording whole while this is on, up to
+    /// [`crate::io::stream::WHOLE_MAX_BYTES`] on disk (false, or larger: they stream in
+    /// bounded memory).
     pub smooth_heading: bool,
 }
 

@@ -121,6 +121,24 @@ pub struct Streamed {
     pub source: Box<dyn SampleSource>,
 }
 
+/// Above this size on disk, a command that would read a recording whole to smooth its
+/// heading ([`crate::attitude::smooth`]) streams it instead, in bounded memory, with the
+/// forward filter's heading: 64 MiB of pdr's CSV is about two hours at 100 Hz, a gigabyte
+/// read whole.
+pub const WHOLE_MAX_BYTES: u64 = 64 << 20;
+
+/// The size on disk of what [`open`] would stream: the file, or a recording folder's
+/// `phone.csv`; 0 when there is nothing to stream.
+pub fn size_on_disk(path: &Path) -> u64 {
+    let file = if path.is_dir() {
+        super::text::find_in(path, "phone.csv")
+    } else {
+        Some(path.to_path_buf())
+    };
+    file.and_then(|f| std::fs::metadata(f).ok())
+        .map_or(0, |m| m.len())
+}
+
 /// Opens `path` for streaming the samples of `kinds` (the others are not parsed); `None`
 /// when its format has no streaming reader. With `truth` a folder's ground truth is read
 /// too (a simulated walk's is a position per step: read it only when it is used).

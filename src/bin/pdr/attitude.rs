@@ -167,7 +167,8 @@ fn go(a: Args) -> pdr::Result<()> {
     // Without resampling or smoothing the attitude streams: rows written as the filter
     // makes them.
     if a.rate.is_none()
-        && !settings.smooth_heading
+        && (!settings.smooth_heading
+            || pdr::io::stream::size_on_disk(&a.path) > pdr::io::stream::WHOLE_MAX_BYTES)
         && let Some(mut streamed) = crate::common::open_samples(
             &a.path,
             a.format.0,
@@ -202,6 +203,9 @@ fn go(a: Args) -> pdr::Result<()> {
             }
         };
         provenance(&notes);
+        if settings.smooth_heading && streamed.kinds.contains(&pdr::SensorKind::Magnetometer) {
+            eprintln!("note: {}", pdr::pipeline::STREAMED_HEADING_NOTE);
+        }
         out.finish("the attitude")?;
         stats_line(states, stats);
         return Ok(());
