@@ -67,7 +67,7 @@ fn ekf_against_motion_capture() {
         assert_eq!(r.code, 0, "{}", r.stderr);
         let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
         let mean = f(&v["summary"]["pdr_mean_angle_deg"]);
-        // Measured: 2.09° (NoDist), 6.26° (Dist) with the heading smoothed backward; the
+        // Measured: 2.12° (NoDist), 6.11° (Dist) with the attitude smoothed backward; the
         // forward filter 2.37° and 8.41°.
         assert!(mean <= floor, "{dist}: mean angle error {mean}°");
         for rec in v["recordings"].as_array().unwrap() {
@@ -307,7 +307,7 @@ fn reading_only_the_wanted_streams_changes_nothing_it_uses() {
 /// has found a bias over `gyro_bias_switch` (7.29° → 7.85°: the first 10-15 s of each walk
 /// are the filter's without); without that second filter (which learns the bias only at
 /// rest and while standing) it is a failure (7.29° → 35.1°). The default settings, which
-/// smooth the heading backward too: 4.70° → 5.57°.
+/// smooth the attitude backward too: 4.64° → 5.18°.
 #[test]
 #[ignore = "needs the data sets: ../shared/data or PDR_DATA"]
 fn an_injected_gyroscope_bias_is_learnt_by_the_default_filter() {

@@ -43,8 +43,8 @@ fn the_ipin_trials_read_and_evaluate() {
     assert!(v["pooled"]["shs"]["all"]["n"].as_u64().unwrap() > 300);
     // The bias learnt while standing, the field reset after the recalibration (7.93 m
     // without them, T25 repetition 3 alone 40.0 → 4.7 m), the bias-learning filter alongside
-    // (4.45 / 5.73 m) and the heading smoothed backward: measured 3.72 / 4.76 m, no walk
-    // worse than 8.1 m mean (issue 13's targets 4.0 / 5.0 m, 12 m).
+    // (4.45 / 5.73 m) and the attitude smoothed backward: measured 3.50 / 4.48 m, no walk
+    // worse than 7.6 m mean (issue 13's targets 4.0 / 5.0 m, 12 m).
     let mean = v["pooled"]["shs"]["all"]["mean"].as_f64().unwrap();
     let p75 = v["pooled"]["shs"]["all"]["p75"].as_f64().unwrap();
     assert!(mean < 4.3 && p75 < 5.4, "pooled mean {mean}, p75 {p75}");
@@ -61,7 +61,7 @@ fn the_ipin_trials_read_and_evaluate() {
     let m = t25r3["stats"]["shs"]["mean"].as_f64().unwrap();
     assert!(m < 8.0, "T25 repetition 3: mean {m}");
     // T25 repetition 4's gyroscope has a bias that neither rest nor standing teach: the
-    // bias-learning filter takes over (measured 2.80 m mean, 2.58 forward only; 6.04
+    // bias-learning filter takes over (measured 2.42 m mean, 2.58 forward only; 6.04
     // without it) and says so.
     let name = "IPIN2023_T3_TrainingTrial25_repetition04";
     let t25r4 = v["recordings"]

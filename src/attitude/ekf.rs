@@ -122,9 +122,9 @@ pub struct EkfSettings {
     /// taught), learnt to an sd of a quarter of it; back to the filter without once it is
     /// under half. 0: no second filter.
     pub gyro_bias_switch: f64,
-    /// Batch runs (the recording read whole) smooth the heading: the filter also runs
-    /// backward in time and the two headings are combined by their variances
-    /// ([`super::smooth`]; deviation filter with a magnetometer only). The streaming
+    /// Batch runs (the recording read whole) smooth the attitude, the heading most: the
+    /// filter also runs backward in time and the two estimates are combined by their
+    /// covariances ([`super::smooth`]; deviation filter with a magnetometer only). The streaming
     /// tracker and `pdr live` cannot look ahead and give the forward filter's; `pdr track`
     /// and `pdr attitude` read the recording whole while this is on, up to
     /// [`crate::io::stream::WHOLE_MAX_BYTES`] on disk (false, or larger: they stream in

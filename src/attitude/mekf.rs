@@ -115,12 +115,12 @@ impl DeviationEkf {
         self.core.stats
     }
 
-    /// The variance of the heading given (rad²): `P`'s earth-z term, of the bias-learning
-    /// filter while its attitude is the one given.
-    pub fn heading_var(&self) -> f64 {
+    /// The covariance of the orientation deviation given (rad², earth frame: its z term is
+    /// the heading's), of the bias-learning filter while its attitude is the one given.
+    pub fn deviation_cov(&self) -> Matrix3<f64> {
         match &self.learner {
-            Some(l) if self.switched => l.heading_var(),
-            _ => self.p[(2, 2)],
+            Some(l) if self.switched => l.deviation_cov(),
+            _ => self.p,
         }
     }
 

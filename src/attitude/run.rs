@@ -228,12 +228,12 @@ impl Filter {
             Filter::Deviation(f) => f.attitude(),
         }
     }
-    /// The heading's variance (rad²) where the filter has it as one number (the deviation
-    /// filter's earth-z term).
-    pub fn heading_var(&self) -> Option<f64> {
+    /// The covariance of the orientation deviation (rad², earth frame), where the filter
+    /// has one (the deviation filter).
+    pub fn deviation_cov(&self) -> Option<nalgebra::Matrix3<f64>> {
         match self {
             Filter::Quaternion(_) => None,
-            Filter::Deviation(f) => Some(f.heading_var()),
+            Filter::Deviation(f) => Some(f.deviation_cov()),
         }
     }
     /// The gyroscope bias the attitude assumes, where the filter learns one.
@@ -265,7 +265,7 @@ pub fn estimate(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack
 /// Runs the filter over the merged streams (batch mode is this loop over the stream): the
 /// attitude after each gyroscope sample once the filter has started.
 pub fn forward(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
-    Ok(super::smooth::pass(inputs, settings, None)?.track(&inputs.gyro.t))
+    super::smooth::forward(inputs, settings)
 }
 
 /// The attitude of a recording read as it streams ([`crate::io::stream`]), in memory that

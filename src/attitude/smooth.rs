@@ -1,44 +1,51 @@
-//! Offline heading smoothing: the attitude filter run forward and, on the time-reversed
-//! streams, backward; at each gyroscope sample the two headings are combined by their
-//! variances (the two-filter smoother, Fraser & Potter 1969), the tilt kept from the
-//! forward pass. Why: a forward filter knows only the past, so a heading that went wrong
-//! in a disturbed field (or before the field reference settled) stays wrong until the
-//! magnetometer is trusted again; the backward pass brings the clean field after it back.
+//! Offline attitude smoothing: the attitude filter run forward and, on the time-reversed
+//! streams, backward; at each gyroscope sample the two estimates are combined by their
+//! covariances (the two-filter smoother, Fraser & Potter 1969): with `η` the rotation
+//! (earth frame) from the forward estimate to the backward one and `P_f`, `P_b` the two
+//! deviation covariances, the smoothed attitude is `exp(P_f (P_f + P_b)⁻¹ η) ⊙ q_f`. Why: a
+//! forward filter knows only the past, so a heading that went wrong in a disturbed field (or
+//! before the field reference settled, or while the gyroscope's bias was being learnt)
+//! stays wrong until the magnetometer is trusted again; the backward pass brings the clean
+//! field after it. The heading gains most (the tilt is observed all the time); the
+//! cross-covariances let a tilt difference correct the heading too.
 //!
 //! The backward pass integrates `−(ω − b)` with `b` the gyroscope bias the forward pass
 //! ended with (rest periods come mostly before a walk, which the backward pass reaches
 //! last), and keeps learning what is left. Needs the whole recording: batch mode only.
+//! Memory: the forward attitude and covariance per gyroscope sample (64 bytes).
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use super::ekf::EkfSettings;
 use super::run::{AttitudeTrack, Filter, Inputs};
 use crate::error::Result;
 use crate::recording::Stream;
 
-/// One pass: per gyroscope sample index, the attitude and the heading's variance (NaN
-/// where the filter has none) once the filter has started.
-pub(crate) struct Pass {
-    state: Vec<Option<(UnitQuaternion<f64>, f64)>>,
-    final_bias: Vector3<f64>,
-    stats: super::ekf::EkfStats,
+/// A deviation covariance's six distinct terms (xx, yy, zz, xy, xz, yz), in f32: the
+/// forward pass keeps one per gyroscope sample.
+type Cov6 = [f32; 6];
+
+fn pack(p: &Matrix3<f64>) -> Cov6 {
+    [
+        p[(0, 0)],
+        p[(1, 1)],
+        p[(2, 2)],
+        p[(0, 1)],
+        p[(0, 2)],
+        p[(1, 2)],
+    ]
+    .map(|v| v as f32)
 }
 
-impl Pass {
-    /// The pass's attitudes at the gyroscope's times `t`.
-    pub(crate) fn track(self, t: &[f64]) -> AttitudeTrack {
-        let (t, q) = self
-            .state
-            .iter()
-            .zip(t)
-            .filter_map(|(s, &t)| s.map(|(q, _)| (t, q)))
-            .unzip();
-        AttitudeTrack {
-            t,
-            q,
-            stats: self.stats,
-        }
-    }
+fn unpack(c: &Cov6) -> Matrix3<f64> {
+    let [xx, yy, zz, xy, xz, yz] = c.map(f64::from);
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// What a pass ends with.
+pub(crate) struct PassEnd {
+    pub(crate) final_bias: Vector3<f64>,
+    pub(crate) stats: super::ekf::EkfStats,
 }
 
 fn row3(s: &Stream, i: usize) -> [f64; 3] {
@@ -47,12 +54,15 @@ fn row3(s: &Stream, i: usize) -> [f64; 3] {
 }
 
 /// Runs the filter over the merged streams in time order (at equal times the gyroscope
-/// first), or with `backward` (the bias to take off) on the time-reversed streams.
+/// first), or with `backward` (the bias to take off) on the time-reversed streams, calling
+/// `on_state(i, q, P)` after gyroscope sample `i` once the filter has started (`P` the
+/// deviation covariance where the filter has one).
 pub(crate) fn pass(
     inputs: &Inputs,
     settings: &EkfSettings,
     backward: Option<Vector3<f64>>,
-) -> Result<Pass> {
+    on_state: &mut dyn FnMut(usize, UnitQuaternion<f64>, Option<Matrix3<f64>>),
+) -> Result<PassEnd> {
     let mut ekf = Filter::new(settings)?;
     if inputs.mag.is_empty() {
         ekf.six_axis();
@@ -70,7 +80,6 @@ pub(crate) fn pass(
             Some(_) => (len - 1 - k, end - s.t[len - 1 - k]),
         })
     };
-    let mut state = vec![None; g.len()];
     let mut k = [0usize; 3];
     loop {
         let next = [at(g, n[0], k[0]), at(a, n[1], k[1]), at(m, n[2], k[2])];
@@ -88,7 +97,7 @@ pub(crate) fn pass(
             ekf.gyro(tg, w);
             k[0] += 1;
             if let Some(q) = ekf.attitude() {
-                state[i] = Some((q, ekf.heading_var().unwrap_or(f64::NAN)));
+                on_state(i, q, ekf.deviation_cov());
             }
         } else if ta <= tm {
             ekf.acc(ta, row3(a, next[1].expect("acc").0));
@@ -98,51 +107,68 @@ pub(crate) fn pass(
             k[2] += 1;
         }
     }
-    Ok(Pass {
-        state,
+    Ok(PassEnd {
         final_bias: ekf.total_gyro_bias().unwrap_or_else(Vector3::zeros),
         stats: ekf.stats(),
     })
 }
 
-/// The attitude per gyroscope sample with the heading smoothed over the whole recording
-/// (see the module's notes). With the quaternion filter (no heading variance) or a
-/// six-axis recording (a heading relative to each pass's own start) it is the forward
-/// filter's.
+/// The forward filter's attitude per gyroscope sample once started.
+pub(crate) fn forward(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
+    let mut out = AttitudeTrack {
+        t: Vec::with_capacity(inputs.gyro.len()),
+        q: Vec::with_capacity(inputs.gyro.len()),
+        stats: Default::default(),
+    };
+    let end = pass(inputs, settings, None, &mut |i, q, _| {
+        out.t.push(inputs.gyro.t[i]);
+        out.q.push(q);
+    })?;
+    out.stats = end.stats;
+    Ok(out)
+}
+
+/// The attitude per gyroscope sample smoothed over the whole recording (see the module's
+/// notes). With the quaternion filter (no deviation covariance) or a six-axis recording (a
+/// heading relative to each pass's own start) it is the forward filter's.
 pub fn estimate_smoothed(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
-    let fwd = pass(inputs, settings, None)?;
-    let smooth = !inputs.mag.is_empty()
-        && fwd
-            .state
-            .iter()
-            .any(|s| s.is_some_and(|(_, v)| v.is_finite()));
-    if !smooth {
-        return Ok(fwd.track(&inputs.gyro.t));
+    let mut state: Vec<Option<(UnitQuaternion<f64>, Cov6)>> = vec![None; inputs.gyro.len()];
+    let mut covariances = true;
+    let fwd = pass(inputs, settings, None, &mut |i, q, p| match p {
+        Some(p) => state[i] = Some((q, pack(&p))),
+        None => covariances = false,
+    })?;
+    if inputs.mag.is_empty() || !covariances {
+        return forward(inputs, settings);
     }
-    let bwd = pass(inputs, settings, Some(fwd.final_bias))?;
+    // The backward pass combines as it goes: the forward state becomes the smoothed one
+    // (its covariance is not needed again).
+    let mut before: Vec<Option<UnitQuaternion<f64>>> = vec![None; inputs.gyro.len()];
+    pass(inputs, settings, Some(fwd.final_bias), &mut |i, qb, pb| {
+        let Some(pb) = pb else { return };
+        match &mut state[i] {
+            Some((qf, cf)) => {
+                let pf = unpack(cf);
+                let eta = (qb * qf.inverse()).scaled_axis();
+                let gain = (pf + pb)
+                    .try_inverse()
+                    .map_or_else(Matrix3::zeros, |s| pf * s);
+                *qf = UnitQuaternion::from_scaled_axis(gain * eta) * *qf;
+            }
+            // Before the forward filter started: the backward pass's attitude.
+            None => before[i] = Some(qb),
+        }
+    })?;
     let mut out = AttitudeTrack {
         t: Vec::with_capacity(inputs.gyro.len()),
         q: Vec::with_capacity(inputs.gyro.len()),
         stats: fwd.stats,
     };
-    for (i, f) in fwd.state.iter().enumerate() {
-        let b = bwd.state[i];
-        let q = match (f, b) {
-            (Some((qf, vf)), Some((qb, vb))) => {
-                let dq = qb * qf.inverse();
-                let mut d = 2.0 * dq.k.atan2(dq.w);
-                d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI;
-                let w = vf / (vf + vb);
-                super::quat::about_up(w * d) * qf
-            }
-            (Some((qf, _)), None) => *qf,
-            // Before the forward filter started: the backward pass's attitude.
-            (None, Some((qb, _))) => qb,
-            (None, None) => continue,
-        };
-        out.t.push(inputs.gyro.t[i]);
-        out.q.push(q);
+    for (i, (s, b)) in state.iter().zip(&before).enumerate() {
+        if let Some(q) = s.map(|s| s.0).or(*b) {
+            out.t.push(inputs.gyro.t[i]);
+            out.q.push(q);
+        }
     }
     Ok(out)
 }
@@ -209,11 +235,17 @@ mod tests {
             let e = error(track, &truth, 1.0, 30.0);
             assert!(e < 0.5, "{name}: {e:.2}°");
         }
-        let bwd = pass(&i, &s, Some(Vector3::zeros())).unwrap();
-        let n = bwd.state.len();
-        let (q, _) = bwd.state[n / 2].unwrap();
+        // The backward pass alone, halfway: the same attitude, reached from the end.
+        let n = i.gyro.len();
+        let mut half = None;
+        pass(&i, &s, Some(Vector3::zeros()), &mut |k, q, _| {
+            if k == n / 2 {
+                half = Some(q);
+            }
+        })
+        .unwrap();
         let t = i.gyro.t[n / 2];
-        let e = quat::yaw_between(&q, &quat::about_up(truth(t))).to_degrees();
+        let e = quat::yaw_between(&half.unwrap(), &quat::about_up(truth(t))).to_degrees();
         assert!(e < 0.5, "backward at {t} s: {e:.2}°");
     }
 
