@@ -94,7 +94,9 @@ def estimate_attitude(
     settings: Optional[Settings] = None,
 ) -> np.ndarray:
     """The attitude after every gyroscope sample: (N, 4) rows of w, x, y, z aligned with
-    ``t`` (NaN rows while the filter initialises). ``gyr`` (N, 3) rad/s; ``acc`` and
+    ``t``, smoothed over the whole arrays (the filter run backward too; settings
+    ``attitude.smooth_heading``, on by default; off: the forward filter's, NaN rows while
+    it initialises, as ``AttitudeFilter`` streams them). ``gyr`` (N, 3) rad/s; ``acc`` and
     ``mag`` (m/s², µT) on the same times as ``t`` unless ``t_acc`` / ``t_mag`` give theirs.
     Without ``mag`` (None) the filter runs on six axes: tilt from gravity, the heading
     relative to the start (0 where the phone's top edge pointed; its back when upright)

@@ -193,9 +193,14 @@ pub fn attitude_error(
     let q: Vec<nalgebra::UnitQuaternion<f64>> = q
         .chunks(4)
         .map(|c| {
-            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                c[0], c[1], c[2], c[3],
-            ))
+            let q = nalgebra::Quaternion::new(c[0], c[1], c[2], c[3]);
+            // Unit to rounding (pdr's own): taken as it is, so that pdr's attitude scores
+            // here exactly as `pdr eval attitude` scores it; else normalised.
+            if (q.norm() - 1.0).abs() < 1e-12 {
+                nalgebra::UnitQuaternion::new_unchecked(q)
+            } else {
+                nalgebra::UnitQuaternion::from_quaternion(q)
+            }
         })
         .collect();
     let score = py.detach(|| {

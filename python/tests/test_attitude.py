@@ -26,7 +26,8 @@ def test_recording_attitude_equals_the_cli_csv(cli, tmp_path):
     rows = out.read_text().splitlines()
     assert rows[0] == "t,qw,qx,qy,qz"
     att = pdr.attitude(pdr.read(NEXUS5))
-    assert len(att) == len(rows) - 1 == 7813
+    # Smoothed backward (the default), the first 0.46 s too, before the forward filter starts.
+    assert len(att) == len(rows) - 1 == 7859
     # Formatted as the CLI formats them: every digit the CSV has is the same.
     mine = [f"{t:.5f},{q[0]:.6f},{q[1]:.6f},{q[2]:.6f},{q[3]:.6f}" for t, q in zip(att.t, att.q)]
     assert mine == rows[1:]
@@ -37,7 +38,13 @@ def test_recording_attitude_equals_the_cli_csv(cli, tmp_path):
 def test_streaming_equals_batch_and_the_recording_path():
     rec = pdr.read(NEXUS5)
     g, a, m = (rec.streams[k] for k in ("gyroscope", "accelerometer", "magnetometer"))
-    batch = pdr.estimate_attitude(g.t, g.values, a.values, m.values, t_acc=a.t, t_mag=m.t)
+    # The streaming filter runs forward only: so does the batch one without smoothing.
+    forward = pdr.Settings(attitude={"smooth_heading": False})
+    batch = pdr.estimate_attitude(
+        g.t, g.values, a.values, m.values, t_acc=a.t, t_mag=m.t, settings=forward
+    )
+    smoothed = pdr.estimate_attitude(g.t, g.values, a.values, m.values, t_acc=a.t, t_mag=m.t)
+    assert not np.isnan(smoothed).any() and np.isnan(batch[:, 0]).sum() == 46
     assert batch.shape == (len(g), 4)
     f = pdr.AttitudeFilter()
     stream = np.full_like(batch, np.nan)
@@ -58,8 +65,9 @@ def test_streaming_equals_batch_and_the_recording_path():
     ok = ~np.isnan(batch[:, 0])
     assert np.max(np.abs(stream[ok] - batch[ok])) <= 1e-12
     # The recording path (the platform's streams, as `pdr attitude`) gives the same states.
-    att = pdr.attitude(rec)
+    att = pdr.attitude(rec, forward)
     np.testing.assert_array_equal(att.q, batch[ok])
+    np.testing.assert_array_equal(pdr.attitude(rec).q, smoothed)
     s = f.stats()
     assert s["acc_gated"] == 12 and s["acc_updates"] == 7801
     assert gated >= s["acc_gated"]

@@ -41,7 +41,8 @@ def test_trajectory_to_pandas():
 def test_streaming_tracker_equals_track():
     rec = pdr.read(ILC_TRACE)
     t0, x0, y0 = rec.truth.waypoints[0]
-    s = pdr.Settings(filter={"particles": 500})
+    # The streaming tracker's heading is the forward filter's: so is the batch run's here.
+    s = pdr.Settings(filter={"particles": 500}, attitude={"smooth_heading": False})
     run = pdr.track(rec, map=ILC_B1, settings=s)
     tr = pdr.Tracker(s, pdr.load_map(ILC_B1), start=(x0, y0), t0=t0)
     ups = []
