@@ -270,7 +270,7 @@ pub fn forward(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack>
 
 /// The attitude of a recording read as it streams ([`crate::io::stream`]), in memory that
 /// does not grow with it: `on_state(t, q)` after each gyroscope sample once the filter has
-/// started, as [`estimate`] would store it (samples merged in time order, at equal times the
+/// started, as [`forward`] would store it (samples merged in time order, at equal times the
 /// gyroscope first, calibrations applied per sample). Returns the filter's statistics and
 /// the notes [`select`] gives. The recording's rows must be in time order across sensors
 /// (as pdr writes them); a sensor silent for over [`crate::io::stream::MAX_WAIT_S`] is not

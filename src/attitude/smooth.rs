@@ -132,15 +132,14 @@ pub(crate) fn forward(inputs: &Inputs, settings: &EkfSettings) -> Result<Attitud
 /// notes). With the quaternion filter (no deviation covariance) or a six-axis recording (a
 /// heading relative to each pass's own start) it is the forward filter's.
 pub fn estimate_smoothed(inputs: &Inputs, settings: &EkfSettings) -> Result<AttitudeTrack> {
-    let mut state: Vec<Option<(UnitQuaternion<f64>, Cov6)>> = vec![None; inputs.gyro.len()];
-    let mut covariances = true;
-    let fwd = pass(inputs, settings, None, &mut |i, q, p| match p {
-        Some(p) => state[i] = Some((q, pack(&p))),
-        None => covariances = false,
-    })?;
-    if inputs.mag.is_empty() || !covariances {
+    if inputs.mag.is_empty() || settings.filter != super::ekf::FilterKind::Deviation {
         return forward(inputs, settings);
     }
+    let mut state: Vec<Option<(UnitQuaternion<f64>, Cov6)>> = vec![None; inputs.gyro.len()];
+    let fwd = pass(inputs, settings, None, &mut |i, q, p| {
+        // The deviation filter always has its covariance.
+        state[i] = p.map(|p| (q, pack(&p)));
+    })?;
     // The backward pass combines as it goes: the forward state becomes the smoothed one
     // (its covariance is not needed again).
     let mut before: Vec<Option<UnitQuaternion<f64>>> = vec![None; inputs.gyro.len()];
