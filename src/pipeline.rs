@@ -122,7 +122,7 @@ pub(crate) fn bias_note(tracker: &Tracker) -> Option<String> {
 
 /// [`setup_for`] a recording read whole: with `attitude.smooth_heading` (and pdr's filter
 /// as the heading source) the tracker is given the attitude smoothed over the recording
-/// ([`attitude::smooth`]); its own filter still runs, for its statistics.
+/// ([`attitude::smooth`]) instead of running its own filter.
 pub fn setup_whole(rec: &Recording, o: &Options) -> Result<TrackerSetup> {
     let mut setup = setup_for(rec, o);
     if o.settings.attitude.smooth_heading && o.settings.heading.source == HeadingSource::Ekf {

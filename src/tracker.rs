@@ -135,7 +135,7 @@ pub struct TrackerSetup {
     pub start_floor: Option<i32>,
     /// An attitude per gyroscope sample computed beforehand (the offline smoother,
     /// [`crate::attitude::smooth`]): given instead of the attitude filter's at the samples
-    /// it covers (magnetic north, as the filter's).
+    /// it covers (magnetic north, as the filter's); the tracker then runs no filter of its own.
     pub attitude_track: Option<Arc<crate::attitude::AttitudeTrack>>,
 }
 
@@ -198,9 +198,13 @@ impl Tracker {
             .for_walker(o.height_m.or(setup.height_m), setup.person.as_deref())?;
         let mode = setup.carrying_mode.as_deref();
         let headings = HeadingEstimator::new(s.heading.method.resolve(mode), forward_hint(mode))?;
+        // With an attitude computed beforehand no filter runs here (its statistics are the
+        // track's).
         let attitude = match s.heading.source {
-            HeadingSource::Ekf => Some(attitude::run::Filter::new(&s.attitude)?),
-            HeadingSource::RotationVector => None,
+            HeadingSource::Ekf if setup.attitude_track.is_none() => {
+                Some(attitude::run::Filter::new(&s.attitude)?)
+            }
+            _ => None,
         };
         let mut attitude = attitude;
         if setup.six_axis
@@ -336,9 +340,13 @@ impl Tracker {
         self.setup.six_axis && self.setup.options.settings.heading.source == HeadingSource::Ekf
     }
 
-    /// What the attitude filter did so far (`None` with the rotation vector as heading).
+    /// What the attitude filter did so far (`None` with the rotation vector as heading;
+    /// with [`TrackerSetup::attitude_track`], what its filter did over the whole recording).
     pub fn attitude_stats(&self) -> Option<crate::attitude::EkfStats> {
-        self.attitude.as_ref().map(|f| f.stats())
+        match &self.setup.attitude_track {
+            Some(track) => Some(track.stats),
+            None => self.attitude.as_ref().map(|f| f.stats()),
+        }
     }
 
     /// Which streams were used and how (for reports).
@@ -442,21 +450,22 @@ impl Tracker {
         }
         match k {
             GYRO => {
-                if let Some(f) = &mut self.attitude {
-                    f.gyro(t, x);
-                    let q = match &self.setup.attitude_track {
-                        Some(track) => {
-                            let c = &mut self.track_cursor;
-                            while track.t.get(*c).is_some_and(|&tt| tt < t) {
-                                *c += 1;
-                            }
-                            (track.t.get(*c) == Some(&t)).then(|| track.q[*c])
+                let q = match (&self.setup.attitude_track, &mut self.attitude) {
+                    (Some(track), _) => {
+                        let c = &mut self.track_cursor;
+                        while track.t.get(*c).is_some_and(|&tt| tt < t) {
+                            *c += 1;
                         }
-                        None => f.attitude(),
-                    };
-                    if let Some(q) = q {
-                        self.set_attitude(t, self.north * q, out);
+                        (track.t.get(*c) == Some(&t)).then(|| track.q[*c])
                     }
+                    (None, Some(f)) => {
+                        f.gyro(t, x);
+                        f.attitude()
+                    }
+                    (None, None) => None,
+                };
+                if let Some(q) = q {
+                    self.set_attitude(t, self.north * q, out);
                 }
             }
             ACC => {

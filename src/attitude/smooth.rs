@@ -141,8 +141,7 @@ pub fn estimate_smoothed(inputs: &Inputs, settings: &EkfSettings) -> Result<Atti
         state[i] = p.map(|p| (q, pack(&p)));
     })?;
     // The backward pass combines as it goes: the forward state becomes the smoothed one
-    // (its covariance is not needed again).
-    let mut before: Vec<Option<UnitQuaternion<f64>>> = vec![None; inputs.gyro.len()];
+    // (its covariance is not needed again; each sample is visited once).
     pass(inputs, settings, Some(fwd.final_bias), &mut |i, qb, pb| {
         let Some(pb) = pb else { return };
         match &mut state[i] {
@@ -155,7 +154,7 @@ pub fn estimate_smoothed(inputs: &Inputs, settings: &EkfSettings) -> Result<Atti
                 *qf = UnitQuaternion::from_scaled_axis(gain * eta) * *qf;
             }
             // Before the forward filter started: the backward pass's attitude.
-            None => before[i] = Some(qb),
+            None => state[i] = Some((qb, pack(&pb))),
         }
     })?;
     let mut out = AttitudeTrack {
@@ -163,10 +162,10 @@ pub fn estimate_smoothed(inputs: &Inputs, settings: &EkfSettings) -> Result<Atti
         q: Vec::with_capacity(inputs.gyro.len()),
         stats: fwd.stats,
     };
-    for (i, (s, b)) in state.iter().zip(&before).enumerate() {
-        if let Some(q) = s.map(|s| s.0).or(*b) {
-            out.t.push(inputs.gyro.t[i]);
-            out.q.push(q);
+    for (s, &t) in state.iter().zip(&inputs.gyro.t) {
+        if let Some((q, _)) = s {
+            out.t.push(t);
+            out.q.push(*q);
         }
     }
     Ok(out)

@@ -127,6 +127,12 @@ pub struct Streamed {
 /// read whole.
 pub const WHOLE_MAX_BYTES: u64 = 64 << 20;
 
+/// Whether a command that can stream `path` should read it whole instead, to smooth its
+/// heading: with `smooth_heading` (the setting), up to [`WHOLE_MAX_BYTES`] on disk.
+pub fn whole_for_smoothing(path: &Path, smooth_heading: bool) -> bool {
+    smooth_heading && size_on_disk(path) <= WHOLE_MAX_BYTES
+}
+
 /// The size on disk of what [`open`] would stream: the file, or a recording folder's
 /// `phone.csv`; 0 when there is nothing to stream.
 pub fn size_on_disk(path: &Path) -> u64 {

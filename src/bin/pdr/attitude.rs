@@ -167,8 +167,7 @@ fn go(a: Args) -> pdr::Result<()> {
     // Without resampling or smoothing the attitude streams: rows written as the filter
     // makes them.
     if a.rate.is_none()
-        && (!settings.smooth_heading
-            || pdr::io::stream::size_on_disk(&a.path) > pdr::io::stream::WHOLE_MAX_BYTES)
+        && !pdr::io::stream::whole_for_smoothing(&a.path, settings.smooth_heading)
         && let Some(mut streamed) = crate::common::open_samples(
             &a.path,
             a.format.0,

@@ -48,9 +48,10 @@ fn go(a: Args) -> pdr::Result<()> {
         && a.plot.is_none()
         && job.options.settings.filter.smoothing != pdr::filter::Smoothing::All
         && job.options.settings.heading.source == pipeline::HeadingSource::Ekf
-        && (!job.options.settings.attitude.smooth_heading
-            || pdr::io::stream::size_on_disk(&a.path) > pdr::io::stream::WHOLE_MAX_BYTES)
-    {
+        && !pdr::io::stream::whole_for_smoothing(
+            &a.path,
+            job.options.settings.attitude.smooth_heading,
+        ) {
         crate::common::open_samples(
             &a.path,
             a.format.0,
