@@ -569,6 +569,11 @@ mod tests {
             ),
             ("[filter]\nlength_sd = -0.1\n", "filter.length_sd"),
             ("[filter]\nturn_heading_sd = -1\n", "filter.turn_heading_sd"),
+            (
+                "[steps]\nhandling_first_look_s = 20\n",
+                "steps.handling_first_look_s",
+            ),
+            ("[attitude]\nsmooth_heading = 3\n", "expected a boolean"),
             ("[attitude]\ngyro_noise = 1e9\n", "attitude.gyro_noise"),
             (
                 "[attitude]\ngyro_bias_switch = -0.1\n",
