@@ -164,6 +164,22 @@ fn bad_settings_and_profiles_are_reported() {
     ]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("s.toml:2"), "{}", r.stderr);
+    // A profile fitted on many people states no height, nor does this recording.
+    std::fs::write(&s, "model = \"tian\"\nk = 0.3\n").unwrap();
+    let r = pdr(&[
+        "steps",
+        rec.to_str().unwrap(),
+        "--profile",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("needs the person's height")
+            && r.stderr
+                .contains("hint: give the walker's height with --height"),
+        "{}",
+        r.stderr
+    );
     let r = pdr(&["steps", rec.to_str().unwrap(), "--step-preset", "fast"]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("unknown preset"), "{}", r.stderr);

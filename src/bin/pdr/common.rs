@@ -237,6 +237,10 @@ pub fn print_error(e: &Error) {
             "give the reference with --truth groundtruth.csv",
         ),
         (
+            "needs the person's height",
+            "give the walker's height with --height METRES (a profile fitted on many people has none)",
+        ),
+        (
             "taken as the wrist",
             "--wrist phone takes the phone as the wrist",
         ),
