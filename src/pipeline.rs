@@ -34,6 +34,8 @@ pub struct StepsAndHeadings {
     pub relative_heading: bool,
     /// Said when the attitude filter found a gyroscope bias while moving.
     pub bias_note: Option<String>,
+    /// Said when the accelerometer stops for a while ([`Tracker::gap_note`]).
+    pub gap_note: Option<String>,
 }
 
 /// Whether a recording has a magnetometer stream (calibrated or not).
@@ -145,6 +147,7 @@ pub fn steps_and_headings(rec: &Recording, o: &Options) -> Result<StepsAndHeadin
         attitude_q: Vec::new(),
         relative_heading: tracker.relative_heading(),
         bias_note: bias_note(&tracker),
+        gap_note: tracker.gap_note(),
     };
     for u in updates {
         match u {
@@ -223,6 +226,7 @@ pub fn steps_and_headings_streamed(
         attitude_q: Vec::new(),
         relative_heading: tracker.relative_heading(),
         bias_note: bias_note(&tracker),
+        gap_note: tracker.gap_note(),
     })
 }
 
@@ -449,7 +453,8 @@ pub struct TrackRun {
     pub filter: Option<FilterRun>,
     /// The landmark events the filter was given.
     pub events: Vec<Event>,
-    /// What the user should know (the recording says another floor than the map's, ...).
+    /// What the user should know (the recording says another floor than the map's, the
+    /// accelerometer stops for a while, ...).
     pub warnings: Vec<String>,
     /// The floor track, when there is a barometer or a known start floor.
     pub floors: Option<FloorTrack>,
@@ -622,6 +627,12 @@ fn track_core(
         Some(sh) => sh,
         None => steps_and_headings(rec, &options)?,
     };
+    let mut warnings = warnings;
+    warnings.extend(
+        sh.gap_note
+            .as_ref()
+            .map(|g| format!("{}: {g}", rec.source.display())),
+    );
     let shs = sh.dead_reckon_from(&start);
     let events = job
         .events

@@ -148,6 +148,48 @@ const RV: usize = 3;
 /// A sensor that has sent nothing for this long behind the others is not waited for.
 const MAX_WAIT_S: f64 = 2.0;
 
+/// An accelerometer gap longer than this (s) loses the steps walked in it (the detector sees
+/// nothing, the path jumps where the samples resume): [`Tracker::gap_note`] says so.
+pub const SENSOR_GAP_S: f64 = 2.0;
+
+/// The accelerometer's gaps over [`SENSOR_GAP_S`] after the walk's start, in bounded
+/// memory: how many, and the longest (its start and length, s).
+#[derive(Clone, Copy, Debug, Default)]
+struct Gaps {
+    last: Option<f64>,
+    count: usize,
+    longest: Option<(f64, f64)>,
+}
+
+impl Gaps {
+    fn see(&mut self, t: f64, t0: Option<f64>) {
+        if let Some(prev) = self.last.replace(t) {
+            let gap = t - prev;
+            if gap > SENSOR_GAP_S && t0.is_none_or(|t0| t > t0) {
+                self.count += 1;
+                if self.longest.is_none_or(|(_, g)| gap > g) {
+                    self.longest = Some((prev, gap));
+                }
+            }
+        }
+    }
+
+    fn note(&self) -> Option<String> {
+        let (at, gap) = self.longest?;
+        let what = if self.count == 1 {
+            format!("the accelerometer stops for {gap:.1} s at t = {at:.1} s")
+        } else {
+            format!(
+                "the accelerometer stops {} times for over {SENSOR_GAP_S} s, the longest {gap:.1} s at t = {at:.1} s",
+                self.count
+            )
+        };
+        Some(format!(
+            "{what}: steps walked there are not counted and the path jumps where the samples resume"
+        ))
+    }
+}
+
 /// The streaming tracker. Push samples of each sensor in time order (any order across
 /// sensors, any rates); each push returns what became known. Call [`Tracker::finish`] at
 /// the end.
@@ -185,6 +227,7 @@ pub struct Tracker {
     floor: Option<i32>,
     /// The times of the last minute's steps (a climb with steps is stairs, without a lift).
     recent_steps: VecDeque<f64>,
+    gaps: Gaps,
 }
 
 impl Tracker {
@@ -248,6 +291,7 @@ impl Tracker {
             floors: None,
             floor: setup.start_floor,
             recent_steps: VecDeque::new(),
+            gaps: Gaps::default(),
             setup,
         })
     }
@@ -352,6 +396,12 @@ impl Tracker {
     /// Which streams were used and how (for reports).
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// What the accelerometer's gaps over [`SENSOR_GAP_S`] after the walk's start cost, so
+    /// far; `None` without one.
+    pub fn gap_note(&self) -> Option<String> {
+        self.gaps.note()
     }
 
     fn push(&mut self, sensor: usize, t: f64, v: [f64; 4]) -> Vec<Update> {
@@ -469,6 +519,7 @@ impl Tracker {
                 }
             }
             ACC => {
+                self.gaps.see(t, self.t0);
                 if let Some(f) = &mut self.attitude {
                     f.acc(t, x);
                 }
@@ -640,4 +691,35 @@ pub(crate) fn start_heading_note(heading: f64, turn: f64) -> String {
         heading.to_degrees(),
         crate::math::wrap(turn).to_degrees()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accelerometer_gaps_after_the_start_are_told() {
+        let mut g = Gaps::default();
+        // 100 Hz with a 3 s gap before the start (t0 = 10 s), then gaps of 2.5 s and 30 s.
+        let mut times: Vec<f64> = (0..500).map(|i| i as f64 * 0.01).collect();
+        times.extend((0..1000).map(|i| 8.0 + i as f64 * 0.01));
+        times.extend((0..1000).map(|i| 20.5 + i as f64 * 0.01));
+        times.extend((0..100).map(|i| 60.49 + i as f64 * 0.01));
+        for (i, &t) in times.iter().enumerate() {
+            g.see(t, Some(10.0));
+            if i == 1400 {
+                assert!(g.note().is_none(), "a gap before the start: {:?}", g.note());
+            }
+        }
+        assert_eq!(g.count, 2);
+        let note = g.note().unwrap();
+        assert!(
+            note.contains("stops 2 times") && note.contains("the longest 30.0 s at t = 30.5 s"),
+            "{note}"
+        );
+        // Samples 2 s apart at most are not a gap.
+        let mut g = Gaps::default();
+        (0..100).for_each(|i| g.see(i as f64 * 2.0, None));
+        assert!(g.note().is_none());
+    }
 }

@@ -103,3 +103,37 @@ fn a_simulated_walk_goes_through_every_command() {
     let written = std::fs::read_to_string(out.join("sim.toml")).unwrap();
     assert!(written.contains("seed = 5"), "{written}");
 }
+
+/// A recording whose phone stops for a while (a dropped connection, the app paused): the
+/// steps there are lost, and `track` says so with the gap's time and length.
+#[test]
+fn a_gap_in_the_samples_is_told() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("walk");
+    let r = pdr(&["simulate", "--minutes", "1", "-o", out.to_str().unwrap()]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let track = || pdr(&["track", out.to_str().unwrap(), "--no-map", "-o", "-"]);
+    let r = track();
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(!r.stderr.contains("stops for"), "{}", r.stderr);
+    // Every sample from 20 s to 32 s out.
+    let phone = out.join("phone.csv");
+    let text = std::fs::read_to_string(&phone).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|t| t.parse::<f64>().ok())
+                .is_none_or(|t| !(20.0..32.0).contains(&t))
+        })
+        .collect();
+    std::fs::write(&phone, kept.join("\n") + "\n").unwrap();
+    let r = track();
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let said = format!(
+        "warning: {}: the accelerometer stops for 12.0 s at t = 20.0 s",
+        out.display()
+    );
+    assert!(r.stderr.contains(&said), "{}", r.stderr);
+}

@@ -437,8 +437,10 @@ impl Tracker {
         let ups = self.t.finish().or_py()?;
         updates(py, ups)
     }
-    /// What the tracker noted (streams, the filter's start, ...).
+    /// What the tracker noted (streams, the filter's start, the accelerometer's gaps, ...).
     fn notes(&self) -> Vec<String> {
-        self.t.notes().to_vec()
+        let mut n = self.t.notes().to_vec();
+        n.extend(self.t.gap_note());
+        n
     }
 }

@@ -71,6 +71,17 @@ def test_tracker_rejects_bad_input():
         tr.push_gyro(1.0, [np.inf, 0, 0])
 
 
+def test_streaming_tracker_tells_an_accelerometer_gap():
+    tr = pdr.Tracker()
+    for t in list(np.arange(0.0, 10.0, 0.01)) + list(np.arange(15.0, 20.0, 0.01)):
+        tr.push_accel(float(t), [0, 0, 9.81])
+        tr.push_gyro(float(t), [0, 0, 0])
+        tr.push_mag(float(t), [20, 0, -40])
+    tr.finish()
+    gaps = [n for n in tr.notes() if "accelerometer stops" in n]
+    assert len(gaps) == 1 and "5.0 s at t = 10.0 s" in gaps[0], tr.notes()
+
+
 def test_simulated_walk_with_true_door_events(tmp_path):
     folder = pdr.simulate(tmp_path / "walk", minutes=1.5, seed=3)
     rec = pdr.read(folder)

@@ -252,6 +252,12 @@ pub fn track_each(
     });
     let filter = tracker.filter_summary();
     let bias = super::bias_note(&tracker);
+    let mut warnings = warnings;
+    warnings.extend(
+        tracker
+            .gap_note()
+            .map(|g| format!("{}: {g}", streamed.rec.source.display())),
+    );
     let mut notes = run_notes(&super::RunNotes {
         declination: declination.as_deref(),
         attitude: bias.as_deref(),
