@@ -142,36 +142,23 @@ fn bad_settings_and_profiles_are_reported() {
     let rec = fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("s.toml");
-    std::fs::write(&s, "walk_std = 0.5\nlowpas_hz = 3\n").unwrap();
-    let r = pdr(&[
-        "steps",
-        rec.to_str().unwrap(),
-        "--step-settings",
-        s.to_str().unwrap(),
-    ]);
+    // `pdr steps REC FLAG s.toml` with `text` in s.toml.
+    let steps_with = |flag: &str, text: &str| {
+        std::fs::write(&s, text).unwrap();
+        pdr(&["steps", rec.to_str().unwrap(), flag, s.to_str().unwrap()])
+    };
+    let r = steps_with("--step-settings", "walk_std = 0.5\nlowpas_hz = 3\n");
     assert_eq!(r.code, 2);
     assert!(
         r.stderr.contains("s.toml") && r.stderr.contains("lowpas_hz"),
         "{}",
         r.stderr
     );
-    std::fs::write(&s, "model = \"tian\"\nk = \"big\"\n").unwrap();
-    let r = pdr(&[
-        "steps",
-        rec.to_str().unwrap(),
-        "--profile",
-        s.to_str().unwrap(),
-    ]);
+    let r = steps_with("--profile", "model = \"tian\"\nk = \"big\"\n");
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("s.toml:2"), "{}", r.stderr);
     // A profile fitted on many people states no height, nor does this recording.
-    std::fs::write(&s, "model = \"tian\"\nk = 0.3\n").unwrap();
-    let r = pdr(&[
-        "steps",
-        rec.to_str().unwrap(),
-        "--profile",
-        s.to_str().unwrap(),
-    ]);
+    let r = steps_with("--profile", "model = \"tian\"\nk = 0.3\n");
     assert_eq!(r.code, 2);
     assert!(
         r.stderr.contains("needs the person's height")
