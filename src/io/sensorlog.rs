@@ -34,15 +34,7 @@ pub fn files_in(dir: &Path) -> Vec<std::path::PathBuf> {
 }
 
 pub fn read(path: &Path) -> Result<Recording> {
-    let files = if path.is_dir() {
-        text::members_readable(path)?;
-        files_in(path)
-    } else {
-        vec![path.to_path_buf()]
-    };
-    if files.is_empty() {
-        return Err(Error::invalid(path, "no SensorLog CSV files here"));
-    }
+    let files = text::export_files(path, is_header, "SensorLog")?;
     let mut rec = Recording::new(path, Format::Sensorlog);
     // The phone first.
     let mut parsed = Vec::new();

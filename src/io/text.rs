@@ -187,6 +187,26 @@ pub fn members_readable(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The files a CSV-export reader reads at `path`: a file as it is, or the members of a
+/// folder that `header` accepts, each checked readable ([`members_readable`]); none is an
+/// error saying which export (`what`) was looked for.
+pub fn export_files(
+    path: &Path,
+    header: impl Fn(&str) -> bool,
+    what: &str,
+) -> Result<Vec<PathBuf>> {
+    let files = if path.is_dir() {
+        members_readable(path)?;
+        csv_files_with_header(path, header)
+    } else {
+        vec![path.to_path_buf()]
+    };
+    if files.is_empty() {
+        return Err(Error::invalid(path, format!("no {what} CSV files here")));
+    }
+    Ok(files)
+}
+
 /// Lines of a byte buffer with 1-based numbers; `\r\n` endings are accepted.
 pub fn lines(data: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
     let mut start = 0usize;
@@ -626,6 +646,35 @@ pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn an_export_folder_gives_its_members_or_says_none_is_there() {
+        let dir = tempfile::tempdir().unwrap();
+        let ok = |l: &str| l.starts_with("time");
+        let e = export_files(dir.path(), ok, "phyphox")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no phyphox CSV files here"), "{e}");
+        std::fs::write(dir.path().join("b.csv"), "time,x\n0,1\n").unwrap();
+        std::fs::write(dir.path().join("a.csv"), "time,y\n0,1\n").unwrap();
+        std::fs::write(dir.path().join("notes.csv"), "other\n").unwrap();
+        let names: Vec<String> = export_files(dir.path(), ok, "phyphox")
+            .unwrap()
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["a.csv", "b.csv"]);
+        // A member cut short (empty gzip) is an error naming it, not a sensor missing.
+        std::fs::write(dir.path().join("c.csv.gz"), b"").unwrap();
+        let e = export_files(dir.path(), ok, "phyphox")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.csv.gz"), "{e}");
+        // A file is read as it is.
+        let f = dir.path().join("b.csv");
+        assert_eq!(export_files(&f, ok, "phyphox").unwrap(), [f]);
+    }
 
     #[test]
     fn push_fixed_writes_what_format_writes() {
@@ -681,7 +730,6 @@ mod tests {
             }
         }
     }
-    use super::*;
 
     #[test]
     fn fast_number_parsing_gives_the_standard_parsers_values_bit_for_bit() {
