@@ -109,6 +109,22 @@ impl From<&crate::steps::Profile> for LengthSettings {
     }
 }
 
+impl From<&LengthSettings> for crate::steps::Profile {
+    /// The settings' step lengths as a profile (fitted on no walks of its own).
+    fn from(l: &LengthSettings) -> Self {
+        crate::steps::Profile {
+            model: l.model,
+            k: l.k,
+            alpha: l.alpha,
+            height_m: l.height_m,
+            walks: 0,
+            residual_rms_m: 0.0,
+            mean_abs_error_pct: 0.0,
+            per_person: l.per_person.clone(),
+        }
+    }
+}
+
 /// Where headings come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

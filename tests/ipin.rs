@@ -183,3 +183,45 @@ fn the_calibration_waving_is_mostly_not_steps() {
         walk[1]
     );
 }
+
+/// Step lengths calibrated on training logfiles: `pdr fit-steps` takes the lines between the
+/// POSI on one floor as walks of known length. Fitted on repetitions 01-02 (and T52), scored
+/// on repetitions 03-04: measured K 0.264 (the default 0.3076 walks these walkers 12 % long
+/// against the POSI), `--no-map` mean / p75 3.84 / 4.92 → 3.01 / 4.20 m. Each trial scored
+/// with K fitted on the other six: 3.50 / 4.48 → 2.87 / 3.75 m (K 0.268-0.272).
+#[test]
+#[ignore = "needs the data sets: ../shared/data/ipin2023"]
+fn step_lengths_fitted_on_other_logfiles_shorten_the_walks() {
+    let dir = common::data().join("ipin2023/trials");
+    let paths = pdr::io::find_recordings(std::slice::from_ref(&dir)).unwrap();
+    let (train, test): (Vec<String>, Vec<String>) = paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .partition(|p| !p.contains("repetition03") && !p.contains("repetition04"));
+    assert_eq!((train.len(), test.len()), (13, 12));
+    let tmp = tempfile::tempdir().unwrap();
+    let prof = tmp.path().join("ipin.toml");
+    let prof = prof.to_str().unwrap();
+    let mut args = vec!["fit-steps", "--height", "1.70", "-o", prof];
+    args.extend(train.iter().map(String::as_str));
+    let r = common::pdr(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let p = pdr::steps::Profile::load(std::path::Path::new(prof)).unwrap();
+    assert!((0.24..0.29).contains(&p.k), "K {}", p.k);
+    let score = |profile: Option<&str>| {
+        let mut args = vec!["eval", "track", "--no-map", "--json"];
+        if let Some(p) = profile {
+            args.extend(["--profile", p]);
+        }
+        args.extend(test.iter().map(String::as_str));
+        let r = common::pdr(&args);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        v["pooled"]["shs"]["all"]["mean"].as_f64().unwrap()
+    };
+    let (default, fitted) = (score(None), score(Some(prof)));
+    assert!(
+        fitted < default - 0.5 && fitted < 3.4,
+        "the fitted profile {fitted:.2} m against the default's {default:.2} m"
+    );
+}

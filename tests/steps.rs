@@ -113,6 +113,64 @@ fn sle_distance_with_one_global_k() {
     );
 }
 
+/// Walks whose truth is surveyed waypoints (here two ILC traces): `fit-steps` and `eval
+/// distance` take the straight lines between consecutive waypoints on one floor as the
+/// walked distance, over the steps between them.
+#[test]
+fn waypoints_are_walks_of_known_length() {
+    let dir_in = fixture("ilc/site1/B1/path_data_files");
+    let traces = dir_in.to_str().unwrap();
+    // The lines between the waypoints, as the reader gives them.
+    let mut lines = 0.0;
+    for e in std::fs::read_dir(&dir_in).unwrap() {
+        let rec = pdr::io::read(&e.unwrap().path(), None).unwrap();
+        let w = rec.truth.waypoints.unwrap();
+        assert!(rec.truth.distance_m.is_none() && w.len() > 2);
+        lines += w
+            .windows(2)
+            .filter(|p| p[0].floor == p[1].floor)
+            .map(|p| (p[1].x - p[0].x).hypot(p[1].y - p[0].y))
+            .sum::<f64>();
+    }
+    // pdr's own step lengths when no profile is given.
+    let v = eval_json(&["eval", "distance", traces, "--json"]);
+    let rows = v["recordings"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let truth: f64 = rows.iter().map(|r| f(&r["true_m"])).sum();
+    assert!((truth - lines).abs() < 1e-9, "{truth} against {lines}");
+    assert!((40.0..60.0).contains(&truth), "{truth} m");
+    assert_eq!(f(&v["profile"]["k"]), 0.3076);
+
+    let tmp = tempfile::tempdir().unwrap();
+    let prof = tmp.path().join("k.toml");
+    let prof = prof.to_str().unwrap();
+    let r = pdr(&["fit-steps", traces, "--height", "1.70", "-o", prof]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v = eval_json(&["eval", "distance", traces, "--profile", prof, "--json"]);
+    let k = f(&v["profile"]["k"]);
+    // Measured: 0.267 (the default 0.3076 walks these 8 % long).
+    assert!((0.22..0.30).contains(&k), "K {k}");
+    // Least squares on the same stretches: the residuals are orthogonal to the estimates.
+    let (mut dot, mut norm) = (0.0, 0.0);
+    for r in v["recordings"].as_array().unwrap() {
+        let (est, truth) = (f(&r["estimated_m"]), f(&r["true_m"]));
+        dot += (truth - est) * est;
+        norm += est * est;
+    }
+    assert!(dot.abs() < 1e-9 * norm, "residual · estimate {dot}");
+
+    // A recording with neither a distance nor waypoints says so.
+    let ox = fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");
+    let r = pdr(&["fit-steps", ox.to_str().unwrap(), "--height", "1.7"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("has no true walked distance (nor two waypoints on one floor)"),
+        "{}",
+        r.stderr
+    );
+}
+
 #[test]
 fn steps_csv_and_json_summary() {
     let rec = fixture("oxford-steps/optimisation/Pixel_Jamie_Hard_InHand_1");

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::{Num, Stats};
 use crate::error::{Error, Result};
 use crate::recording::Recording;
-use crate::steps::{DetectorSettings, Profile, detect_steps};
+use crate::steps::{DetectorSettings, KnownDistance, Profile, detect_steps};
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DistanceScore {
@@ -42,20 +42,22 @@ pub struct DistRow {
 }
 
 /// Detects the steps of `rec`, sizes them with `profile` (its per-person K unless
-/// `global_k`) and scores the sum against the recording's true distance.
+/// `global_k`) and scores the sum against the recording's true distance: a stated total,
+/// else the lines between its waypoints on one floor over the steps between them
+/// ([`KnownDistance`]).
 pub fn score_recording(
     rec: &Recording,
     settings: &DetectorSettings,
     profile: &Profile,
     global_k: bool,
 ) -> Result<DistRow> {
-    let truth = rec.truth.distance_m.ok_or_else(|| {
+    let known = KnownDistance::of(rec).ok_or_else(|| {
         Error::no_truth(
             &rec.source,
-            "has no true walked distance to evaluate against",
+            "has no true walked distance (nor two waypoints on one floor) to evaluate against",
         )
     })?;
-    let mut st = detect_steps(rec, settings)?;
+    let mut st = known.steps(&detect_steps(rec, settings)?);
     let person = rec.meta.extra.get("person").cloned();
     let who = if global_k { None } else { person.as_deref() };
     profile
@@ -72,7 +74,7 @@ pub fn score_recording(
         person,
         walking_speed: rec.meta.extra.get("walking_speed").cloned(),
         steps: st.len(),
-        score: score(est, truth),
+        score: score(est, known.distance_m),
     })
 }
 

@@ -20,7 +20,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::steps::Step;
+use crate::recording::Recording;
+use crate::steps::{DetectorSettings, KnownDistance, Step, detect_steps};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -253,6 +254,33 @@ impl FitWalk {
             distance_m,
             person,
         })
+    }
+
+    /// A recording as a walk to fit on: its steps over the distance its ground truth
+    /// states ([`KnownDistance`]: a stated total, else the lines between its waypoints on
+    /// one floor), its walker's height (`height_m` where the recording states none), its
+    /// `person`. Errors when it states no distance, or the model needs a height none gives.
+    pub fn of_recording(
+        model: LengthModel,
+        rec: &Recording,
+        settings: &DetectorSettings,
+        height_m: Option<f64>,
+    ) -> Result<FitWalk> {
+        let known = KnownDistance::of(rec).ok_or_else(|| {
+            Error::no_truth(
+                &rec.source,
+                "has no true walked distance (nor two waypoints on one floor) to fit on",
+            )
+        })?;
+        let steps = known.steps(&detect_steps(rec, settings)?);
+        FitWalk::new(
+            model,
+            &steps,
+            rec.meta.person_height_m.or(height_m),
+            known.distance_m,
+            rec.meta.extra.get("person").cloned(),
+        )
+        .map_err(|e| Error::invalid(&rec.source, e.to_string()))
     }
 
     /// The model's sum over the walk without K.

@@ -11,14 +11,17 @@ use pdr::steps::Profile;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk --model tian -o tian.toml\n  pdr eval distance walk2 --profile tian.toml"
+    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk --model tian -o tian.toml\n  pdr eval distance walk2 --profile tian.toml\n  pdr eval distance demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz  # pdr's own lengths\n\n\
+The true distance is the one a recording states, else the straight lines between its consecutive \
+waypoints on one floor, over the steps walked between them."
 )]
 pub struct DistanceArgs {
     #[command(flatten)]
     pub common: crate::eval_steps::Common,
-    /// The step-length profile (from `pdr fit-steps`).
-    #[arg(long, required = true, value_name = "FILE")]
-    pub profile: PathBuf,
+    /// The step-length profile (from `pdr fit-steps`); default: pdr's own step lengths
+    /// (Tian's model, K 0.3076, the walker 1.70 m tall where the recording does not say).
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
     /// Ignore per-person constants in the profile and use the global K.
     #[arg(long)]
     pub global_k: bool,
@@ -30,7 +33,10 @@ pub fn dist(a: DistanceArgs) -> u8 {
 
 fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
     let settings = a.common.step.load()?;
-    let profile = Profile::load(&a.profile)?;
+    let profile = match &a.profile {
+        Some(p) => Profile::load(p)?,
+        None => Profile::from(&pdr::settings::LengthSettings::default()),
+    };
     let paths = pdr::io::find_recordings(&a.common.paths)?;
     let results: Vec<pdr::Result<distance::DistRow>> = paths
         .par_iter()
@@ -61,11 +67,14 @@ fn go_dist(a: &DistanceArgs) -> pdr::Result<u8> {
         } else {
             ""
         };
-        let line = format!(
-            "profile {} ({}{per_person})",
-            a.profile.display(),
-            profile.describe(),
-        );
+        let line = match &a.profile {
+            Some(p) => format!(
+                "profile {} ({}{per_person})",
+                p.display(),
+                profile.describe()
+            ),
+            None => format!("pdr's default step lengths ({})", profile.describe()),
+        };
         print!("{}", distance::table(&rows, &line));
     }
     Ok(crate::batch::batch_code(&failures, paths.len()))

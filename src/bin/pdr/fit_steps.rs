@@ -10,9 +10,12 @@ use pdr::steps::length::{FitWalk, fit};
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk walk2 --model tian -o tian.toml\n  pdr fit-steps walk walk2 --model weinberg --json\n\n\
-Fits K by least squares on the total distance of each walk (recordings must carry their true \
-walked distance, and the person's height for tian and power); power fits its exponent α too."
+    after_help = "Examples:\n  pdr simulate -o walk && pdr simulate --seed 2 -o walk2\n  pdr fit-steps walk walk2 --model tian -o tian.toml\n  pdr fit-steps walk walk2 --model weinberg --json\n  pdr fit-steps demo/ilc-F2/5dda5a8b9191710006b573da.txt.gz --height 1.70  # on its waypoints\n\n\
+Fits K by least squares on the total distance of each walk; power fits its exponent α too. A \
+walk's distance is the one its ground truth states, else the straight lines between its \
+consecutive waypoints on one floor (an IPIN logfile's POSI, an ILC trace), over the steps between \
+them: waypoints at every turn make that the walked length. Tian and power need the walker's \
+height (the recording's, else --height)."
 )]
 pub struct Args {
     /// Walks of known length, or folders to search for them.
@@ -59,19 +62,7 @@ pub fn run(a: Args) -> u8 {
         .progress_with(crate::batch::progress(paths.len(), "recordings"))
         .map(|p| {
             let rec = crate::common::read(p, a.format.0)?;
-            let d = rec
-                .truth
-                .distance_m
-                .ok_or_else(|| pdr::Error::no_truth(p, "has no true walked distance to fit on"))?;
-            let steps = pdr::steps::detect_steps(&rec, &settings)?;
-            FitWalk::new(
-                a.model,
-                &steps,
-                rec.meta.person_height_m.or(a.height),
-                d,
-                rec.meta.extra.get("person").cloned(),
-            )
-            .map_err(|e| pdr::Error::invalid(p, e.to_string()))
+            FitWalk::of_recording(a.model, &rec, &settings, a.height)
         })
         .collect();
     let (walks, failures) = crate::batch::partition(&paths, results);
