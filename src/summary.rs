@@ -57,6 +57,10 @@ pub struct ColumnRange {
 pub struct TruthSummary {
     pub steps: Option<usize>,
     pub waypoints: Option<usize>,
+    /// The straight lines between consecutive waypoints on one floor, m: the walked
+    /// distance `pdr fit-steps` fits on when the recording states none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub waypoint_lines_m: Option<f64>,
     pub orientation: Option<usize>,
     pub positions: Option<usize>,
     pub distance_m: Option<f64>,
@@ -225,6 +229,11 @@ impl RecordingSummary {
             ground_truth: TruthSummary {
                 steps: t.steps.as_ref().map(Vec::len),
                 waypoints: t.waypoints.as_ref().map(Vec::len),
+                waypoint_lines_m: t
+                    .waypoints
+                    .as_deref()
+                    .and_then(crate::steps::KnownDistance::from_waypoints)
+                    .map(|k| k.distance_m),
                 orientation: t.orientation.as_ref().map(Vec::len),
                 positions: t
                     .orientation
@@ -366,7 +375,12 @@ impl RecordingSummary {
             truth.push(format!("{n} step instants"));
         }
         if let Some(n) = g.waypoints {
-            truth.push(format!("{n} waypoints"));
+            truth.push(match g.waypoint_lines_m {
+                Some(d) => {
+                    format!("{n} waypoints ({d:.1} m of straight lines between them on one floor)")
+                }
+                None => format!("{n} waypoints"),
+            });
         }
         if let Some(n) = g.orientation {
             truth.push(format!("{n} reference orientations"));

@@ -209,6 +209,9 @@ fn demo_runs_on_the_bundled_sample() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(v["ground_truth"]["waypoints"], 18);
+    // What `pdr fit-steps` would fit on (`pdr eval distance` on the trace: 96.12 m).
+    let lines = v["ground_truth"]["waypoint_lines_m"].as_f64().unwrap();
+    assert!((lines - 96.12).abs() < 0.01, "{lines} m");
     assert_eq!(stream(&v, "accelerometer")["samples"], 4363);
     let r = pdr(&["demo", "--info"]);
     assert!(r.stdout.contains("18 waypoints"), "{}", r.stdout);
