@@ -18,7 +18,7 @@ Streaming: ``AttitudeFilter``, ``StepDetector``, ``EventDetector``, ``Tracker``.
 from . import _pdr, batch
 from .attitude import Attitude, AttitudeFilter, attitude, attitude_error, estimate_attitude
 from .errors import BadInput, InvalidArray, MissingSensor, NoTruth, PdrError, ReadError, SettingsError
-from .evaluate import evaluate_steps, evaluate_track
+from .evaluate import evaluate_steps, evaluate_track, fit_steps
 from .events import Detected, Event, EventDetector, detect_events
 from .recording import Device, Recording, Stream, Truth, find_recordings, read, simulate
 from .settings import Settings
@@ -78,6 +78,7 @@ __all__ = [
     "evaluate_steps",
     "evaluate_track",
     "find_recordings",
+    "fit_steps",
     "load_map",
     "read",
     "simulate",

@@ -158,4 +158,14 @@ def evaluate_steps(
     format: Optional[str] = None,
     threads: int = 0,
 ) -> str: ...
+def fit_steps(
+    paths: Sequence[str],
+    model: str,
+    preset: str,
+    overrides: str,
+    per_person: bool = False,
+    height_m: Optional[float] = None,
+    format: Optional[str] = None,
+    threads: int = 0,
+) -> str: ...
 def attitude_error(rec: Recording, t: F64, q: F64, skip_s: float = 5.0, declination_deg: float = 0.0) -> str: ...

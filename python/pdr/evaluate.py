@@ -53,3 +53,25 @@ def evaluate_steps(
     ``tolerance_s``; per recording, a summary and per carrying mode."""
     pre, over = native(settings)
     return json.loads(_pdr.evaluate_steps(_paths(paths), pre, over, tolerance_s, truth_debounce_s, format, threads))
+
+
+def fit_steps(
+    paths: Union[PathLike, Sequence[PathLike]],
+    *,
+    model: str = "tian",
+    height_m: Optional[float] = None,
+    per_person: bool = False,
+    settings: Optional[Settings] = None,
+    format: Optional[str] = None,
+    threads: int = 0,
+) -> Dict[str, Any]:
+    """``pdr fit-steps --json``: a step-length model (``constant``, ``tian``, ``power`` or
+    ``weinberg``) fitted by least squares on walks of known length: the distance a recording
+    states, else the straight lines between its consecutive waypoints on one floor (an IPIN
+    logfile's POSI, an ILC trace) over the steps between them. ``height_m`` is for walks
+    that state no height. Returns the profile (``model``, ``k``, ``alpha``, ``walks``,
+    ``residual_rms_m``, ``mean_abs_error_pct``, ``per_person``) with ``failed`` and
+    ``skipped``; use it with ``Settings(length={"model": p["model"], "k": p["k"],
+    "alpha": p["alpha"]})``."""
+    pre, over = native(settings)
+    return json.loads(_pdr.fit_steps(_paths(paths), model, pre, over, per_person, height_m, format, threads))

@@ -168,6 +168,52 @@ pub fn evaluate_steps(
     .or_py()
 }
 
+/// `pdr fit-steps --json` over `paths`: a step-length model's constants fitted by least
+/// squares on walks of known length (a stated distance, else the lines between waypoints on
+/// one floor), on `threads` threads with the GIL released. Returns the profile's JSON with
+/// `failed` and `skipped` lists; raises when no walk is left to fit on.
+#[pyfunction]
+#[pyo3(signature = (paths, model, preset, overrides, per_person=false, height_m=None, format=None, threads=0))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit_steps(
+    py: Python<'_>,
+    paths: Vec<PathBuf>,
+    model: &str,
+    preset: &str,
+    overrides: &str,
+    per_person: bool,
+    height_m: Option<f64>,
+    format: Option<&str>,
+    threads: usize,
+) -> PyResult<String> {
+    let s = crate::settings::resolve(preset, overrides, false).or_py()?;
+    let model: pdr::steps::LengthModel = model.parse().map_err(pdr::Error::Settings).or_py()?;
+    if let Some(h) = height_m {
+        pdr::config::check_height(h).or_py()?;
+    }
+    let format = format_of(format)?;
+    py.detach(|| -> pdr::Result<String> {
+        let paths = pdr::io::find_recordings(&paths)?;
+        let results = on_threads(threads, || {
+            paths
+                .par_iter()
+                .map(|p| {
+                    let rec = pdr::io::read(p, format)?;
+                    pdr::steps::length::FitWalk::of_recording(model, &rec, &s.steps, height_m)
+                })
+                .collect::<Vec<_>>()
+        })?;
+        let (walks, failures) = partition(&paths, results);
+        let profile = pdr::steps::length::fit(model, &walks, per_person, height_m)?;
+        let mut v = serde_json::to_value(&profile).expect("a profile is JSON");
+        let (failed, skipped) = pdr::eval::batch::failure_lists(&Failure::all(&failures));
+        v["failed"] = failed;
+        v["skipped"] = skipped;
+        Ok(v.to_string())
+    })
+    .or_py()
+}
+
 /// Any attitude track (`t` (N,), `q` (N, 4) w, x, y, z body → ENU) against the recording's
 /// reference orientation, as `pdr eval attitude` scores pdr's: JSON {frames, angle_deg,
 /// yaw_deg} with the statistics in degrees.

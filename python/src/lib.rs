@@ -43,6 +43,7 @@ fn _pdr(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(eval::score_track, m)?)?;
     m.add_function(wrap_pyfunction!(eval::pool_track, m)?)?;
     m.add_function(wrap_pyfunction!(eval::evaluate_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::fit_steps, m)?)?;
     m.add_function(wrap_pyfunction!(eval::attitude_error, m)?)?;
     Ok(())
 }

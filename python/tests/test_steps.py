@@ -74,6 +74,26 @@ def test_evaluate_steps_equals_the_cli_json(cli):
     assert thesis == json.loads(cli("eval", "steps", folder, "--json", "--step-preset", "thesis"))
 
 
+def test_fit_steps_equals_the_cli_json_and_its_profile_shortens_the_walk(cli):
+    folder = FIXTURES / "ilc" / "site1" / "B1" / "path_data_files"
+    want = json.loads(cli("fit-steps", folder, "--height", "1.70", "--json"))
+    got = pdr.fit_steps(folder, height_m=1.70)
+    assert got.pop("failed") == [] and got.pop("skipped") == []
+    assert got == want
+    # Fitted on the lines between the two traces' waypoints: shorter than pdr's 0.3076.
+    assert 0.22 < got["k"] < 0.30 and got["walks"] == 2
+    power = pdr.fit_steps(folder, model="power", height_m=1.70)
+    assert power["model"] == "power" and 0.0 <= power["alpha"] <= 2.0
+    # A recording with neither a distance nor waypoints is skipped, and nothing left raises.
+    ox = FIXTURES / "oxford-steps"
+    with pytest.raises(pdr.PdrError, match="no walks"):
+        pdr.fit_steps(ox, height_m=1.70)
+    with pytest.raises(pdr.SettingsError):
+        pdr.fit_steps(folder, model="stride")
+    with pytest.raises(pdr.PdrError):
+        pdr.fit_steps(folder, height_m=-1.0)
+
+
 def test_detector_settings_are_checked():
     with pytest.raises(pdr.SettingsError):
         pdr.StepDetector(pdr.Settings(steps={"walk_std": -1.0}))
