@@ -74,4 +74,6 @@ def fit_steps(
     ``skipped``; use it with ``Settings(length={"model": p["model"], "k": p["k"],
     "alpha": p["alpha"]})``."""
     pre, over = native(settings)
-    return json.loads(_pdr.fit_steps(_paths(paths), model, pre, over, per_person, height_m, format, threads))
+    out = json.loads(_pdr.fit_steps(_paths(paths), model, pre, over, per_person, height_m, format, threads))
+    out.setdefault("alpha", 0.5)  # the CLI's JSON leaves out Tian's exponent
+    return out

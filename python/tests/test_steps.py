@@ -79,7 +79,18 @@ def test_fit_steps_equals_the_cli_json_and_its_profile_shortens_the_walk(cli):
     want = json.loads(cli("fit-steps", folder, "--height", "1.70", "--json"))
     got = pdr.fit_steps(folder, height_m=1.70)
     assert got.pop("failed") == [] and got.pop("skipped") == []
+    assert got.pop("alpha") == 0.5 and "alpha" not in want
     assert got == want
+    # The profile as settings: every step shorter by K's ratio to pdr's own.
+    s = pdr.Settings(length={"model": got["model"], "k": got["k"]})
+    rec = pdr.read(sorted(folder.iterdir())[0])
+
+    def walked(settings):
+        shs = pdr.track(rec, settings=settings).shs
+        return np.hypot(np.diff(shs.x), np.diff(shs.y)).sum()
+
+    ratio = walked(s) / walked(None)
+    assert abs(ratio - got["k"] / pdr.Settings().length.k) < 1e-9, ratio
     # Fitted on the lines between the two traces' waypoints: shorter than pdr's 0.3076.
     assert 0.22 < got["k"] < 0.30 and got["walks"] == 2
     power = pdr.fit_steps(folder, model="power", height_m=1.70)
