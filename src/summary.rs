@@ -57,8 +57,8 @@ pub struct ColumnRange {
 pub struct TruthSummary {
     pub steps: Option<usize>,
     pub waypoints: Option<usize>,
-    /// The straight lines between consecutive waypoints on one floor, m: the walked
-    /// distance `pdr fit-steps` fits on when the recording states none.
+    /// The straight lines between consecutive waypoints on one floor, m, where the
+    /// recording states no walked distance: the distance `pdr fit-steps` fits on then.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub waypoint_lines_m: Option<f64>,
     pub orientation: Option<usize>,
@@ -229,9 +229,11 @@ impl RecordingSummary {
             ground_truth: TruthSummary {
                 steps: t.steps.as_ref().map(Vec::len),
                 waypoints: t.waypoints.as_ref().map(Vec::len),
+                // Said where it is the walk of known length (no distance stated).
                 waypoint_lines_m: t
                     .waypoints
                     .as_deref()
+                    .filter(|_| t.distance_m.is_none())
                     .and_then(crate::steps::KnownDistance::from_waypoints)
                     .map(|k| k.distance_m),
                 orientation: t.orientation.as_ref().map(Vec::len),

@@ -249,6 +249,11 @@ pub struct Breakdown {
     /// Over all waypoints: the mean |heading error| (degrees) and |scale error|.
     pub mean_abs_heading_error_deg: f64,
     pub mean_abs_scale_error: f64,
+    /// The median over walks of each walk's scale error (its path's length against the
+    /// lines between its waypoints, − 1); NaN without one.
+    pub median_walk_scale_error: f64,
+    /// The walks that have a scale error.
+    pub walks_scaled: usize,
 }
 
 /// The linear-interpolation quantile of sorted values (as [`super::Stats`]).
@@ -293,6 +298,8 @@ pub fn breakdown(walks: &[Vec<WalkWhy>]) -> Vec<Breakdown> {
                 (*c, k as f64 / tail.len().max(1) as f64)
             })
             .collect();
+        let mut walk_scales: Vec<f64> =
+            walks.iter().filter_map(|w| w.get(m)?.scale_error).collect();
         let hs: Vec<f64> = pts.iter().filter_map(|w| w.heading_error_deg).collect();
         let ss: Vec<f64> = pts.iter().filter_map(|w| w.scale_error).collect();
         let mean_abs = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>() / v.len().max(1) as f64;
@@ -306,9 +313,27 @@ pub fn breakdown(walks: &[Vec<WalkWhy>]) -> Vec<Breakdown> {
             tail_causes: causes,
             mean_abs_heading_error_deg: mean_abs(&hs),
             mean_abs_scale_error: mean_abs(&ss),
+            median_walk_scale_error: quantile(&mut walk_scales, 0.5),
+            walks_scaled: walk_scales.len(),
         });
     }
     out
+}
+
+/// A hint when the step-and-heading paths of three or more walks are 5 % or more too long
+/// or too short (median) against their waypoints: the steps are not these walkers', and
+/// `pdr fit-steps` on their recordings calibrates them.
+pub fn scale_hint(b: &[Breakdown]) -> Option<String> {
+    let r = b.iter().find(|r| r.method == "shs")?;
+    let s = r.median_walk_scale_error;
+    (r.walks_scaled >= 3 && s.abs() >= 0.05).then(|| {
+        format!(
+            "hint: the step-and-heading paths are {:.0} % {} than the lines between the waypoints (median of {} walks): the steps are not these walkers'; `pdr fit-steps` on their recordings (waypoints make walks of known length) fits a profile to give with --profile",
+            100.0 * s.abs(),
+            if s > 0.0 { "longer" } else { "shorter" },
+            r.walks_scaled
+        )
+    })
 }
 
 /// The breakdown as the table `pdr eval track --explain` prints.
@@ -401,5 +426,41 @@ mod tests {
         assert_eq!(bd[0].n, 2);
         assert_eq!(bd[0].tail_causes[1], ("turn", 1.0));
         assert!((bd[0].tail_along_share - 100.0 / 296.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn steps_long_against_the_waypoints_get_a_hint() {
+        let walk = |scale: f64| {
+            vec![WalkWhy {
+                name: "w".into(),
+                method: "shs",
+                waypoints: vec![WaypointWhy {
+                    t: 1.0,
+                    error_m: 1.0,
+                    along_m: 1.0,
+                    cross_m: 0.0,
+                    heading_error_deg: None,
+                    scale_error: Some(scale),
+                    flags: vec![],
+                }],
+                scale_error: Some(scale),
+                heading_bias_deg: None,
+            }]
+        };
+        let walks: Vec<Vec<WalkWhy>> = [0.20, 0.12, -0.3].map(walk).to_vec();
+        let b = breakdown(&walks);
+        assert!((b[0].median_walk_scale_error - 0.12).abs() < 1e-12);
+        let h = scale_hint(&b).unwrap();
+        assert!(
+            h.contains("12 % longer") && h.contains("median of 3 walks"),
+            "{h}"
+        );
+        let walks: Vec<Vec<WalkWhy>> = [-0.20, -0.12, 0.3].map(walk).to_vec();
+        let h = scale_hint(&breakdown(&walks)).unwrap();
+        assert!(h.contains("12 % shorter"), "{h}");
+        // Within 5 %, or fewer than three walks: nothing to say.
+        let walks: Vec<Vec<WalkWhy>> = [0.20, 0.04, -0.3].map(walk).to_vec();
+        assert_eq!(scale_hint(&breakdown(&walks)), None);
+        assert_eq!(scale_hint(&breakdown(&walks[..2])), None);
     }
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 
-use pdr::eval::explain::{WalkWhy, breakdown, breakdown_table, explain_run};
+use pdr::eval::explain::{WalkWhy, breakdown, breakdown_table, explain_run, scale_hint};
 use pdr::eval::seeds::OverSeeds;
 use pdr::eval::track::{RecordingScore, pool, score_run, waypoints_of};
 use pdr::pipeline::{self, MapCache, TrackJob};
@@ -195,6 +195,9 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
         if let Some(b) = &explained {
             print!("\n{}", breakdown_table(b));
         }
+    }
+    if let Some(h) = explained.as_deref().and_then(scale_hint) {
+        eprintln!("{h}");
     }
     Ok(crate::batch::batch_code(&failures, paths.len()))
 }
