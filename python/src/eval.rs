@@ -23,6 +23,27 @@ fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> pdr::Res
     Ok(pool.install(f))
 }
 
+/// A batch's successes and its failures with their paths.
+type Batch<T> = (Vec<T>, Vec<(PathBuf, pdr::Error)>);
+
+/// `f` on every recording found under `paths`, read in `format`, on `threads` threads:
+/// what every batch call pools.
+fn each_recording<T: Send>(
+    paths: &[PathBuf],
+    format: Option<pdr::Format>,
+    threads: usize,
+    f: impl Fn(&pdr::Recording) -> pdr::Result<T> + Sync,
+) -> pdr::Result<Batch<T>> {
+    let paths = pdr::io::find_recordings(paths)?;
+    let results = on_threads(threads, || {
+        paths
+            .par_iter()
+            .map(|p| f(&pdr::io::read(p, format)?))
+            .collect::<Vec<_>>()
+    })?;
+    Ok(partition(&paths, results))
+}
+
 /// One recording scored against its waypoints, as `pdr eval track` scores it.
 fn score(
     path: &std::path::Path,
@@ -144,17 +165,9 @@ pub fn evaluate_steps(
         ))));
     }
     py.detach(|| -> pdr::Result<String> {
-        let paths = pdr::io::find_recordings(&paths)?;
-        let results = on_threads(threads, || {
-            paths
-                .par_iter()
-                .map(|p| {
-                    let rec = pdr::io::read(p, format)?;
-                    pdr::eval::steps::score_recording(&rec, &s.steps, tolerance_s, debounce_s)
-                })
-                .collect::<Vec<_>>()
+        let (rows, failures) = each_recording(&paths, format, threads, |rec| {
+            pdr::eval::steps::score_recording(rec, &s.steps, tolerance_s, debounce_s)
         })?;
-        let (rows, failures) = partition(&paths, results);
         Ok(pdr::eval::steps::report_json(
             &rows,
             &failures,
@@ -193,17 +206,9 @@ pub fn fit_steps(
     }
     let format = format_of(format)?;
     py.detach(|| -> pdr::Result<String> {
-        let paths = pdr::io::find_recordings(&paths)?;
-        let results = on_threads(threads, || {
-            paths
-                .par_iter()
-                .map(|p| {
-                    let rec = pdr::io::read(p, format)?;
-                    pdr::steps::length::FitWalk::of_recording(model, &rec, &s.steps, height_m)
-                })
-                .collect::<Vec<_>>()
+        let (walks, failures) = each_recording(&paths, format, threads, |rec| {
+            pdr::steps::length::FitWalk::of_recording(model, rec, &s.steps, height_m)
         })?;
-        let (walks, failures) = partition(&paths, results);
         let profile = pdr::steps::length::fit(model, &walks, per_person, height_m)?;
         let mut v = serde_json::to_value(&profile).expect("a profile is JSON");
         let (failed, skipped) = pdr::eval::batch::failure_lists(&Failure::all(&failures));
