@@ -196,7 +196,13 @@ fn go(a: &EvalArgs) -> pdr::Result<u8> {
             print!("\n{}", breakdown_table(b));
         }
     }
-    if let Some(h) = explained.as_deref().and_then(scale_hint) {
+    // Only without a map: with one, the filter trims the scale against the walls itself
+    // (a shorter K cost ILC site1's filter, docs/commands.md `fit-steps`).
+    if let Some(h) = explained
+        .as_deref()
+        .filter(|_| a.opts.no_map)
+        .and_then(scale_hint)
+    {
         eprintln!("{h}");
     }
     Ok(crate::batch::batch_code(&failures, paths.len()))
