@@ -186,9 +186,9 @@ fn the_calibration_waving_is_mostly_not_steps() {
 
 /// Step lengths calibrated on training logfiles: `pdr fit-steps` takes the lines between the
 /// POSI on one floor as walks of known length. Fitted on repetitions 01-02 (and T52), scored
-/// on repetitions 03-04: measured K 0.264 (the default 0.3076 walks these walkers 12 % long
-/// against the POSI), `--no-map` mean / p75 3.84 / 4.92 → 3.01 / 4.20 m. Each trial scored
-/// with K fitted on the other six: 3.50 / 4.48 → 2.87 / 3.75 m (K 0.268-0.272).
+/// on repetitions 03-04: measured K 0.270 (the default 0.3076 walks these walkers 10 % long
+/// against the POSI), `--no-map` mean / p75 3.84 / 4.92 → 3.04 / 4.26 m. Each trial scored
+/// with K fitted on the other six: 3.50 / 4.48 → 2.89 / 3.73 m (K 0.273-0.276).
 #[test]
 #[ignore = "needs the data sets: ../shared/data/ipin2023"]
 fn step_lengths_fitted_on_other_logfiles_shorten_the_walks() {

@@ -8,12 +8,17 @@
 //!   between consecutive waypoints on one floor, each covering the time between its two
 //!   waypoints. Pairs on two floors are left out: their steps climb stairs, whose horizontal
 //!   length is a tread, not a step, and the waypoints say nothing of the stairwell's turns.
+//!   Pairs at one point (within [`SAME_POINT_M`]) are left out too: the walker stood, or
+//!   went somewhere and came back, and the line says nothing of that path.
 //!   Straight lines are the walked length only where the walker went straight between
 //!   waypoints: IPIN's, placed at every turn, come within a few per cent (the corners cut),
 //!   and sparser ones make the fitted steps short.
 
 use crate::recording::{Recording, Waypoint};
 use crate::steps::Step;
+
+/// Two waypoints closer than this are one point (m): a surveyed point visited twice.
+pub const SAME_POINT_M: f64 = 0.25;
 
 /// A recording's known walked distance and the time it covers.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +30,8 @@ pub struct KnownDistance {
     pub stretches: Option<Vec<(f64, f64)>>,
     /// Waypoint pairs left out because they are on two floors.
     pub floor_changes: usize,
+    /// Waypoint pairs left out because they are one point ([`SAME_POINT_M`]).
+    pub same_point: usize,
 }
 
 impl KnownDistance {
@@ -36,22 +43,25 @@ impl KnownDistance {
                 distance_m: d,
                 stretches: None,
                 floor_changes: 0,
+                same_point: 0,
             });
         }
         Self::from_waypoints(rec.truth.waypoints.as_deref()?)
     }
 
-    /// The straight lines between consecutive waypoints on one floor; `None` when no pair
-    /// is left.
+    /// The straight lines between consecutive waypoints on one floor and apart; `None`
+    /// when no pair is left.
     pub fn from_waypoints(w: &[Waypoint]) -> Option<KnownDistance> {
-        let (mut d, mut stretches, mut floor_changes) = (0.0, Vec::new(), 0);
+        let (mut d, mut stretches) = (0.0, Vec::new());
+        let (mut floor_changes, mut same_point) = (0, 0);
         for p in w.windows(2) {
+            let line = (p[1].x - p[0].x).hypot(p[1].y - p[0].y);
             if p[0].floor != p[1].floor {
                 floor_changes += 1;
-                continue;
-            }
-            if p[1].t > p[0].t {
-                d += (p[1].x - p[0].x).hypot(p[1].y - p[0].y);
+            } else if line < SAME_POINT_M {
+                same_point += 1;
+            } else if p[1].t > p[0].t {
+                d += line;
                 stretches.push((p[0].t, p[1].t));
             }
         }
@@ -59,6 +69,7 @@ impl KnownDistance {
             distance_m: d,
             stretches: Some(stretches),
             floor_changes,
+            same_point,
         })
     }
 
@@ -72,21 +83,6 @@ impl KnownDistance {
     /// The steps walked over the distance.
     pub fn steps(&self, steps: &[Step]) -> Vec<Step> {
         steps.iter().filter(|s| self.covers(s.t)).cloned().collect()
-    }
-
-    /// "the 11 waypoint stretches on one floor (2 across floors left out)": what a note
-    /// says of where the distance came from; `None` for a stated total.
-    pub fn describe(&self) -> Option<String> {
-        let n = self.stretches.as_ref()?.len();
-        let across = if self.floor_changes > 0 {
-            format!(" ({} across floors left out)", self.floor_changes)
-        } else {
-            String::new()
-        };
-        Some(format!(
-            "{:.1} m: the straight lines between {n} pairs of consecutive waypoints on one floor{across}",
-            self.distance_m
-        ))
     }
 }
 
@@ -110,7 +106,7 @@ mod tests {
 
     #[test]
     fn waypoints_on_one_floor_give_their_lines_and_times() {
-        // 3-4-5 along floor 0, then the stairs to floor -2, then 6 m there.
+        // 3-4-5 along floor 0, ten seconds at that point, the stairs to floor -2, 6 m there.
         let w = [
             wp(0.0, 0.0, 0.0, Some(0)),
             wp(10.0, 3.0, 4.0, Some(0)),
@@ -122,15 +118,14 @@ mod tests {
         assert!((k.distance_m - 11.0).abs() < 1e-12, "{}", k.distance_m);
         assert_eq!(
             k.stretches.as_deref(),
-            Some(&[(0.0, 10.0), (10.0, 20.0), (40.0, 50.0)][..])
+            Some(&[(0.0, 10.0), (40.0, 50.0)][..])
         );
-        assert_eq!(k.floor_changes, 1);
-        let steps: Vec<Step> = [-1.0, 0.0, 5.0, 19.9, 20.0, 30.0, 45.0, 50.0]
+        assert_eq!((k.floor_changes, k.same_point), (1, 1));
+        let steps: Vec<Step> = [-1.0, 0.0, 5.0, 10.0, 19.9, 20.0, 30.0, 45.0, 50.0]
             .map(step)
             .to_vec();
         let t: Vec<f64> = k.steps(&steps).iter().map(|s| s.t).collect();
-        assert_eq!(t, [0.0, 5.0, 19.9, 45.0]);
-        assert!(k.describe().unwrap().contains("(1 across floors left out)"));
+        assert_eq!(t, [0.0, 5.0, 45.0]);
     }
 
     #[test]
@@ -142,7 +137,7 @@ mod tests {
         rec.truth.distance_m = Some(15.0);
         let k = KnownDistance::of(&rec).unwrap();
         assert_eq!((k.distance_m, k.stretches.is_none()), (15.0, true));
-        assert!(k.covers(-1e9) && k.describe().is_none());
+        assert!(k.covers(-1e9));
         // Waypoints only across floors, or all at one instant, state nothing.
         let w = [wp(0.0, 0.0, 0.0, Some(0)), wp(9.0, 1.0, 0.0, Some(1))];
         assert_eq!(KnownDistance::from_waypoints(&w), None);
